@@ -31,6 +31,7 @@ MAP_NAMES: tuple[str, ...] = (
     "BWDistantResources32x32",
     "basesWorkers32x32A",
     "LetMeOut16x8",
+    "BloodBath64x64",
 )
 
 # Other spellings used by MicroRTS code and papers.
@@ -40,6 +41,10 @@ _ALIASES = {
     "basesWorkers24x24A": "basesWorkers24x24",
     "letMeOut": "LetMeOut16x8",
     "letMeOut16x8": "LetMeOut16x8",
+    # the Lelis-group code and the paper use variant B of the BroodWar conversion
+    "BloodBath": "BloodBath64x64",
+    "BloodBath.scmB": "BloodBath64x64",
+    "(4)BloodBath.scmB": "BloodBath64x64",
 }
 
 

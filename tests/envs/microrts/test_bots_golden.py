@@ -76,7 +76,7 @@ def test_skipping_asks_the_bots_less_often():
 def test_golden_file_covers_the_matchups():
     """The golden set holds all 25 ordered pairs of the five deterministic bots per map/table."""
     keys = {(g["map"], g["utt_version"]) for g in GAMES}
-    assert len(keys) == 8
+    assert len(keys) == 10
     for key in keys:
         pairs = {
             (g["p0"], g["p1"]) for g in GAMES if (g["map"], g["utt_version"]) == key

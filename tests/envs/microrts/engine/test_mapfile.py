@@ -30,6 +30,7 @@ LAYOUTS = [
     ("BWDistantResources32x32", 32, 32, 40, 16, 2, (20, 20)),
     ("basesWorkers32x32A", 32, 32, 0, 8, 2, (5, 5)),
     ("LetMeOut16x8", 16, 8, 14, 12, 2, (5, 5)),
+    ("BloodBath64x64", 64, 64, 1016, 6, 0, (5, 5)),
 ]
 
 
@@ -69,6 +70,42 @@ def test_small_map_pictures():
         "...........R...R",
         "...........#.bwR",
     ]
+
+
+def _reachable(m, start: tuple[int, int]) -> set[tuple[int, int]]:
+    """Free cells reachable from ``start`` by orthogonal steps (units ignored)."""
+    seen, todo = {start}, [start]
+    while todo:
+        x, y = todo.pop()
+        for nx, ny in ((x, y - 1), (x + 1, y), (x, y + 1), (x - 1, y)):
+            if (
+                0 <= nx < m.width
+                and 0 <= ny < m.height
+                and not m.terrain[nx + ny * m.width]
+                and (nx, ny) not in seen
+            ):
+                seen.add((nx, ny))
+                todo.append((nx, ny))
+    return seen
+
+
+def test_bloodbath_variant_b_layout():
+    """BloodBath B: the published bases and 40-resource fields, all on one open area."""
+    m = load_map("BloodBath64x64")
+    units = [(u.type_name, u.player, u.x, u.y, u.resources) for u in m.units]
+    assert units == [
+        ("Resource", -1, 12, 61, 40),
+        ("Resource", -1, 2, 13, 40),
+        ("Resource", -1, 61, 53, 40),
+        ("Resource", -1, 61, 11, 40),
+        ("Base", 0, 53, 55, 0),
+        ("Base", 1, 2, 6, 0),
+    ]
+    rows = m.ascii().splitlines()
+    assert rows[-1] == "#" * 64  # the bottom row is wall
+    assert rows[0] == "." * 16 + "#" * 12 + "." * 36
+    open_area = _reachable(m, (53, 55))
+    assert all((u.x, u.y) in open_area for u in m.units)
 
 
 @pytest.mark.parametrize("name", MAP_NAMES)
@@ -112,6 +149,7 @@ def test_aliases_and_unknown_names():
     """Official spellings load; unknown names raise ValueError naming the map."""
     assert load_map("basesWorkers8x8A") == load_map("basesWorkers8x8")
     assert load_map("letMeOut").name == "LetMeOut16x8"
+    assert load_map("BloodBath.scmB").name == "BloodBath64x64"
     with pytest.raises(ValueError, match="noSuchMap"):
         load_map("noSuchMap")
     with pytest.raises(FileNotFoundError):
@@ -192,6 +230,7 @@ OFFICIAL = {
     "BWDistantResources32x32": "BWDistantResources32x32.xml",
     "basesWorkers32x32A": "basesWorkers32x32A.xml",
     "LetMeOut16x8": "letMeOut.xml",
+    "BloodBath64x64": "BroodWar/(4)BloodBath.scmB.xml",
 }
 
 

@@ -546,7 +546,7 @@ def test_winner_and_gameover():
 def test_cycle_limit_default_by_height(name):
     """The per-map default draw limit is keyed on map height."""
     gm = load_map(name)
-    expected = {8: 3000, 16: 4000, 24: 5000, 32: 6000}[gm.height]
+    expected = {8: 3000, 16: 4000, 24: 5000, 32: 6000, 64: 8000}[gm.height]
     assert GameState.from_map(gm).max_cycles == expected
 
 
