@@ -491,6 +491,10 @@ class AbstractAction:
         """The low-level action to take now (the unit is idle), or ``None``."""
         raise NotImplementedError
 
+    def key(self) -> tuple:
+        """What the intention is, with units named by id (for repeat detection)."""
+        raise NotImplementedError
+
 
 class Move(AbstractAction):
     """Walk to ``(x, y)`` by A*; complete when the unit stands there."""
@@ -504,6 +508,9 @@ class Move(AbstractAction):
 
     def completed(self, state: GameState) -> bool:  # noqa: D102
         return self.unit.x == self.x and self.unit.y == self.y
+
+    def key(self) -> tuple:  # noqa: D102
+        return ("Move", self.x, self.y)
 
     def execute(self, state: GameState, ru: ResourceUsage | None) -> UnitAction | None:  # noqa: D102
         move = find_path_in_range(
@@ -525,6 +532,9 @@ class Attack(AbstractAction):
 
     def completed(self, state: GameState) -> bool:  # noqa: D102
         return not state.contains(self.target)
+
+    def key(self) -> tuple:  # noqa: D102
+        return ("Attack", self.target.id)
 
     def execute(self, state: GameState, ru: ResourceUsage | None) -> UnitAction | None:  # noqa: D102
         u, t = self.unit, self.target
@@ -570,6 +580,10 @@ class Harvest(AbstractAction):
         ref = self.base if self.unit.resources > 0 else self.target
         return ref is None or not state.contains(ref)
 
+    def key(self) -> tuple:  # noqa: D102
+        t, b = self.target, self.base
+        return ("Harvest", -1 if t is None else t.id, -1 if b is None else b.id)
+
     def execute(self, state: GameState, ru: ResourceUsage | None) -> UnitAction | None:  # noqa: D102
         u = self.unit
         if u.resources == 0:
@@ -599,6 +613,9 @@ class Train(AbstractAction):
 
     def completed(self, state: GameState) -> bool:  # noqa: D102
         return self.done
+
+    def key(self) -> tuple:  # noqa: D102
+        return ("Train", self.utype.id, self.done)
 
     def _score(self, state: GameState, x: int, y: int) -> int:
         distance = 0
@@ -658,6 +675,9 @@ class Build(AbstractAction):
     def completed(self, state: GameState) -> bool:  # noqa: D102
         return state.unit_at(self.x, self.y) is not None
 
+    def key(self) -> tuple:  # noqa: D102
+        return ("Build", self.utype.id, self.x, self.y)
+
     def execute(self, state: GameState, ru: ResourceUsage | None) -> UnitAction | None:  # noqa: D102
         u = self.unit
         move = find_path_in_range(state, u, self.x + self.y * state.width, 1, ru)
@@ -677,6 +697,9 @@ class Idle(AbstractAction):
 
     def completed(self, state: GameState) -> bool:  # noqa: D102
         return False
+
+    def key(self) -> tuple:  # noqa: D102
+        return ("Idle",)
 
     def execute(self, state: GameState, ru: ResourceUsage | None) -> UnitAction | None:  # noqa: D102
         u = self.unit
@@ -815,6 +838,26 @@ class AbstractionLayerAI(Bot):
     def plan(self, player: int, state: GameState) -> None:
         """Set this cycle's abstract actions (the bot's strategy)."""
         raise NotImplementedError
+
+    def repeat_key(self, state: GameState) -> tuple:
+        """The abstract actions in order, the pending Train flag and the last call.
+
+        Subclasses that keep more state must add it. The path memo is left out: it
+        only caches answers.
+        """
+        last = self._last
+        return (
+            tuple((u.id, aa.key()) for u, aa in self.actions.items()),
+            self._tried_train,
+            None
+            if last is None
+            else (last[0] is state, state.time - last[1], last[2], last[3]),
+        )
+
+    def shift_time(self, cycles: int) -> None:  # noqa: D102
+        last = self._last
+        if last is not None:
+            self._last = (last[0], last[1] + cycles, last[2], last[3])
 
     def needs_next_cycle(self) -> bool:
         """True when a one-shot Train was tried in the last call.

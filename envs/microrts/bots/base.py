@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import random
+from collections.abc import Hashable
 
 from ..engine import GameState, Unit, UnitAction, UnitType
 
@@ -57,6 +58,19 @@ class Bot:
         unchanged state returns False. The safe default is True.
         """
         return True
+
+    def repeat_key(self, state: GameState) -> Hashable | None:
+        """The bot's own state, for spotting a game that has settled into a cycle.
+
+        Two calls that see equal :meth:`GameState.repeat_key` values and return equal
+        keys here must give the same orders and leave equal keys behind. Unit
+        references are named by id and times are taken relative to ``state.time``.
+        ``None`` (the default) means the bot cannot tell, and no cycle is ever assumed.
+        """
+        return None
+
+    def shift_time(self, cycles: int) -> None:
+        """The game loop moved the clock ``cycles`` ahead (see :meth:`repeat_key`)."""
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"

@@ -12,6 +12,15 @@ call, which changes its bookkeeping order). In every other cycle nobody can be o
 and a call on the unchanged state changes nothing, so the loop jumps straight to the
 next cycle in which a pending action completes. The game ends exactly as without
 skipping (same winner, length and final state).
+
+Skipping also spots a game that has settled into a cycle: stalemates where every unit
+only waits, as when the map keeps the armies apart or the economy has run dry. At each
+call made while every pending action is a wait, the loop records the game's
+:meth:`~GameState.repeat_key`, both bots' :meth:`~Bot.repeat_key` and its own flags. When
+the same record comes back ``p`` cycles later, the whole system (game and bots) repeats
+with period ``p``, so the loop moves the clock ahead by as many whole periods as fit
+before the cycle limit (:meth:`~GameState.shift_time`) and plays the rest. A bot whose
+key is ``None`` (the random bots) turns this off.
 """
 
 from __future__ import annotations
@@ -19,7 +28,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ..engine import GameState
+from ..engine import TYPE_NONE, GameState
 from .base import Bot, anyone_idle
 
 __all__ = ["GameResult", "play_game", "anyone_idle", "jump_to_next_completion"]
@@ -54,8 +63,16 @@ def jump_to_next_completion(state: GameState) -> bool:
     nxt = min((a.end for a in state.assignments.values()), default=state.time + 1)
     target = min(nxt, state.max_cycles)
     if target - 1 > state.time:
-        state.time = target - 1
+        state.wait_until(target - 1)
     return state.cycle()
+
+
+def _all_waiting(state: GameState) -> bool:
+    """Whether every pending action is a NONE (the precondition for a repeat check)."""
+    for a in state.assignments.values():
+        if a.action.type != TYPE_NONE:
+            return False
+    return True
 
 
 def play_game(
@@ -73,7 +90,8 @@ def play_game(
         state: The starting state; it is advanced in place.
         bot0: Player 0.
         bot1: Player 1.
-        skip: Jump over cycles where nothing can be ordered (same result, faster).
+        skip: Jump over cycles where nothing can be ordered, and over whole periods of
+            a game that repeats itself (same result, faster).
         reset: Call both bots' ``reset()`` first.
         on_cycle: Called with the state after every cycle that ran (with ``skip``,
             after each jump too), e.g. to record frames.
@@ -93,10 +111,14 @@ def play_game(
     over = state.gameover()
     pending_follow_up = False
     died = True  # the first cycle is always asked
+    # repeat key -> cycle it was seen at; None once a repeat was used (or can't be)
+    seen: dict[tuple, int] | None = {} if skip else None
     while not over and state.time < state.max_cycles:
         before = len(state.units)
         primary = skip and (died or anyone_idle(state))
         if not skip or primary or pending_follow_up:
+            if seen is not None and _all_waiting(state):
+                seen = _skip_periods(state, bot0, bot1, seen, (died, pending_follow_up))
             pa0 = bot0.get_action(0, state)
             pa1 = bot1.get_action(1, state)
             pending_follow_up = primary and (
@@ -115,3 +137,32 @@ def play_game(
         if on_cycle is not None:
             on_cycle(state)
     return GameResult(state.winner(), state.time, decisions, state)
+
+
+def _skip_periods(
+    state: GameState, bot0: Bot, bot1: Bot, seen: dict[tuple, int], flags: tuple
+) -> dict[tuple, int] | None:
+    """Record this call's repeat key; on a repeat, shift the clock by whole periods.
+
+    Returns:
+        The record to keep using, or ``None`` when repeats are no longer looked for
+        (a bot or the engine cannot say, or the periods were skipped).
+    """
+    k_state = state.repeat_key()
+    k0 = bot0.repeat_key(state)
+    k1 = bot1.repeat_key(state)
+    if k_state is None or k0 is None or k1 is None:
+        return None
+    key = (k_state, k0, k1, flags)
+    now = state.time
+    first = seen.get(key)
+    if first is None:
+        seen[key] = now
+        return seen
+    period = now - first
+    periods = (state.max_cycles - 1 - now) // period
+    if periods > 0:
+        state.shift_time(periods * period)
+        bot0.shift_time(periods * period)
+        bot1.shift_time(periods * period)
+    return None

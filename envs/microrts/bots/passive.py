@@ -20,3 +20,7 @@ class PassiveAI(Bot):
     def needs_next_cycle(self) -> bool:
         """Never: a call without idle units does nothing."""
         return False
+
+    def repeat_key(self, state: GameState) -> tuple:
+        """Always the same: the bot keeps no state."""
+        return ()

@@ -696,6 +696,100 @@ class GameState(ActionRules):
             return self.time
         return min(a.end for a in assignments.values())
 
+    # ------------------------------------------------------------------ clock
+    def wait_until(self, time: int) -> None:
+        """Let the clock run to ``time`` over cycles in which nothing completes.
+
+        Equal to calling :meth:`cycle` ``time - self.time`` times with no orders, for a
+        ``time`` no later than the cycle before the next pending completion.
+
+        Raises:
+            ValueError: ``time`` is in the past, past ``max_cycles``, or a pending
+                action would complete at or before it.
+        """
+        if not self.time <= time <= self.max_cycles:
+            raise ValueError(
+                f"cannot wait until cycle {time}: the game is at cycle {self.time} and "
+                f"ends at {self.max_cycles}"
+            )
+        if self._next_end <= time:
+            for a in self.assignments.values():
+                if a.end <= time:
+                    raise ValueError(
+                        f"cannot wait until cycle {time}: {a!r} completes at {a.end}"
+                    )
+        self.time = time
+
+    def repeat_key(self) -> tuple | None:
+        """Everything the rest of the game depends on, with times relative to now.
+
+        Two states with equal keys, at different times, play on identically under the
+        same orders (the engine never reads the absolute time, only ``max_cycles``
+        does). Game loops use it to spot a game that has settled into a cycle.
+
+        Returns:
+            A hashable key, or ``None`` when the engine's own RNG is in play (random
+            damage or ``CANCEL_RANDOM``), which the key does not cover.
+        """
+        utt = self.utt
+        if utt.conflict_policy == CANCEL_RANDOM or any(
+            t.min_damage != t.max_damage for t in utt.types
+        ):
+            return None
+        now = self.time
+        usage = self._usage
+        pending = []
+        for u, a in self.assignments.items():
+            act = a.action
+            pt = act.unit_type
+            pending.append(
+                (
+                    u.id,
+                    act.type,
+                    act.parameter,
+                    act.x,
+                    act.y,
+                    -1 if pt is None else pt.id,
+                    a.time - now,
+                    a.end - now,
+                    a.pos,
+                    a.cost,
+                )
+            )
+        return (
+            tuple(
+                (u.id, u.type.id, u.player, u.x, u.y, u.hp, u.resources)
+                for u in self.units
+            ),
+            tuple(pending),
+            tuple(u.id for u in usage),
+            self.banks[0],
+            self.banks[1],
+            self.next_unit_id,
+            self._cancel_counter,
+        )
+
+    def shift_time(self, cycles: int) -> None:
+        """Move the clock ``cycles`` ahead, with every pending action moved alike.
+
+        When :meth:`repeat_key` (and the players' own state) repeats with period ``p``,
+        shifting by a multiple of ``p`` lands exactly where playing on would have.
+
+        Raises:
+            ValueError: ``cycles`` is negative or would pass ``max_cycles``.
+        """
+        if cycles < 0 or self.time + cycles > self.max_cycles:
+            raise ValueError(
+                f"cannot shift the clock by {cycles} cycles from {self.time} "
+                f"(the game ends at {self.max_cycles})"
+            )
+        self.time += cycles
+        for a in self.assignments.values():
+            a.time += cycles
+            a.end += cycles
+        if self._next_end != _NEVER:
+            self._next_end += cycles
+
     def __repr__(self) -> str:
         return (
             f"GameState({self.width}x{self.height}, time={self.time}, banks={self.banks}, "

@@ -269,3 +269,41 @@ def test_path_memo_agrees_with_the_engine_search():
             got = find_path_in_range(state, worker, target, r, CycleClaims(state, memo))
             assert got == expected
     assert memo
+
+
+@pytest.mark.parametrize(
+    ("map_name", "p0", "p1", "max_asked"),
+    [
+        ("NoWhereToRun9x8", "WorkerRush", "LightRush", 150),  # 576 calls without it
+        ("basesWorkers8x8", "HeavyRush", "HeavyRush", 200),
+        ("NoWhereToRun9x8", "PassiveAI", "PassiveAI", 5),
+        ("NoWhereToRun9x8", "RangedRush", "RangedRush", 200),
+    ],
+)
+def test_skipping_repeating_periods_lands_on_the_same_final_state(
+    map_name, p0, p1, max_asked
+):
+    """A stalemate is skipped a period at a time: same end state, pending actions included."""
+    results = []
+    for skip in (True, False):
+        state = GameState.from_map(load_map(map_name), UTT)
+        results.append(play_game(state, make_bot(p0), make_bot(p1), skip=skip))
+    fast, full = results
+    assert fast.cycles == full.cycles == fast.state.max_cycles
+    assert fast.state.repeat_key() == full.state.repeat_key()
+    assert fast.decisions <= max_asked < full.decisions
+
+
+def test_random_bots_turn_period_skipping_off():
+    """A bot with no repeat key (RandomAI) turns the period jump off; same end as without."""
+    state = GameState.from_map(load_map("NoWhereToRun9x8"), UTT, max_cycles=400)
+    bot = RandomAI(seed=3)
+    assert bot.repeat_key(state) is None
+    fast = play_game(state, RandomAI(seed=3), PassiveAI(), skip=True)
+    full = play_game(
+        GameState.from_map(load_map("NoWhereToRun9x8"), UTT, max_cycles=400),
+        RandomAI(seed=3),
+        PassiveAI(),
+    )
+    assert fast.state.repeat_key() == full.state.repeat_key()
+    assert fast.cycles == full.cycles == 400

@@ -172,3 +172,57 @@ def test_orders_planned_on_a_clone_reach_the_real_units():
     gs.remove_unit(gs.unit_at(enemy_clone.x, enemy_clone.y))
     gs.issue([(enemy_clone, UnitAction.move(0))], 1)  # nobody there any more: ignored
     assert all(a.unit.player == 0 for a in gs.assignments.values())
+
+
+def test_wait_until_runs_the_clock_but_never_past_a_completion():
+    """Waiting equals idle cycles; it refuses the past, the limit and a due action."""
+    gs, (w, _) = _state([("Worker", 0, 1, 1), ("Worker", 1, 4, 4)])
+    gs.issue([(w, UnitAction.move(1))], 0)  # a worker move lasts 10 cycles
+    gs.wait_until(9)
+    assert gs.time == 9 and (w.x, w.y) == (1, 1)
+    gs.cycle()
+    assert gs.time == 10 and (w.x, w.y) == (2, 1)
+    gs.issue([(w, UnitAction.move(1))], 0)
+    with pytest.raises(ValueError, match="completes at 20"):
+        gs.wait_until(20)
+    with pytest.raises(ValueError, match="cycle 5"):
+        gs.wait_until(5)
+    with pytest.raises(ValueError, match="ends at"):
+        gs.wait_until(gs.max_cycles + 1)
+
+
+def test_repeat_key_is_relative_to_the_clock_and_shift_time_keeps_it():
+    """A state and its clone shifted by k cycles have equal keys and play on alike."""
+    gs, (w, e) = _state([("Worker", 0, 1, 1), ("Worker", 1, 4, 4)])
+    gs.issue([(w, UnitAction.move(1))], 0)
+    gs.issue([(e, UnitAction(0, 7))], 1)
+    later = gs.clone()
+    later.shift_time(40)
+    assert later.time == gs.time + 40
+    assert later.repeat_key() == gs.repeat_key()
+    for _ in range(12):
+        gs.cycle()
+        later.cycle()
+        assert later.repeat_key() == gs.repeat_key()
+    assert (w.x, w.y) == (2, 1)
+    with pytest.raises(ValueError, match="shift the clock by -1"):
+        gs.shift_time(-1)
+    with pytest.raises(ValueError, match="ends at"):
+        gs.shift_time(gs.max_cycles)
+
+
+def test_repeat_key_sees_every_difference_and_refuses_engine_randomness():
+    """Moving a unit, a bank or a pending action changes the key; RNG rules give None."""
+    gs, (w, _) = _state([("Worker", 0, 1, 1), ("Worker", 1, 4, 4)])
+    key = gs.repeat_key()
+    other = gs.clone()
+    other.banks[1] += 1
+    assert other.repeat_key() != key
+    other = gs.clone()
+    other.move_unit(other.units[0], 2, 2)
+    assert other.repeat_key() != key
+    gs.issue([(w, UnitAction(0, 10))], 0)
+    assert gs.repeat_key() != key
+    assert _state([("Worker", 0, 1, 1)], policy=2)[0].repeat_key() is None
+    v3 = GameState.from_map(load_map("basesWorkers8x8"), make_unit_type_table(3))
+    assert v3.repeat_key() is None
