@@ -436,21 +436,13 @@ def action_usage(state: GameState, unit: Unit, action: UnitAction) -> ResourceUs
 
 
 def is_unit_action_allowed(state: GameState, unit: Unit, action: UnitAction) -> bool:
-    """Java ``GameState.isUnitActionAllowed``.
+    """Java ``GameState.isUnitActionAllowed`` (the engine's :meth:`is_action_allowed`).
 
     A MOVE must lead into a free in-map cell with no unit; then the action's claims must
     be consistent with every pending reservation. As in Java, a player's cost is only
     compared with the bank when that player already has reserved resources.
     """
-    if action.type == TYPE_MOVE:
-        d = action.parameter
-        tx = unit.x + (0, 1, 0, -1)[d]
-        ty = unit.y + (-1, 0, 1, 0)[d]
-        if not state.physically_free(tx, ty):
-            return False
-    return action_usage(state, unit, action).consistent_with(
-        state.resource_usage(), state
-    )
+    return state.is_action_allowed(unit, action)
 
 
 def fill_with_nones(
