@@ -48,6 +48,7 @@ from ..engine import (
     UnitAction,
     UnitType,
 )
+from ..engine.pathfinding import java_divmod
 from .base import Bot, PlayerAction, anyone_idle
 
 __all__ = [
@@ -73,12 +74,6 @@ __all__ = [
 PARKING_DURATION = 10
 
 _MOVES = tuple(UnitAction(TYPE_MOVE, d) for d in range(4))
-
-
-def _jdivmod(pos: int, width: int) -> tuple[int, int]:
-    """Java's ``pos % w`` and ``pos / w`` (truncating toward zero) as ``(x, y)``."""
-    y = int(pos / width)
-    return pos - y * width, y
 
 
 class CycleClaims(ResourceUsage):
@@ -270,7 +265,7 @@ def find_path_in_range(
         satisfies the goal.
     """
     w = state.width
-    tx, ty = _jdivmod(target_pos, w)
+    tx, ty = java_divmod(target_pos, w)
     sx, sy = unit.x, unit.y
     if (sx - tx) * (sx - tx) + (sy - ty) * (sy - ty) <= rng * rng:
         return None
@@ -1006,7 +1001,7 @@ class AbstractionLayerAI(Bot):
         if isinstance(current, Build) and current.utype is utype:
             return False
         pos = self.find_building_position(reserved, desired_x, desired_y, state)
-        x, y = _jdivmod(pos, state.width)
+        x, y = java_divmod(pos, state.width)
         self.build(unit, utype, x, y)
         reserved.append(pos)
         return True

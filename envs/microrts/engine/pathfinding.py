@@ -31,11 +31,17 @@ from .actions import (
 from .state import GameState, ResourceUsage
 from .units import Unit
 
-__all__ = ["AStarPathFinding", "astar_first_step", "astar_distance"]
+__all__ = ["AStarPathFinding", "astar_first_step", "astar_distance", "java_divmod"]
 
 _MOVES = MOVES
 
 Blocked = ResourceUsage | Collection[int] | None
+
+
+def java_divmod(pos: int, width: int) -> tuple[int, int]:
+    """Java's ``pos % width`` and ``pos / width`` (truncating toward zero) as ``(x, y)``."""
+    y = int(pos / width)
+    return pos - y * width, y
 
 
 def _blocked_set(blocked: Blocked) -> Collection[int]:
@@ -52,9 +58,9 @@ def _search(
     """Run A*; return (goal cell, parent map) or ``None`` when no path exists."""
     w = state.width
     h = state.height
-    if not (0 <= target_pos < w * h):
-        raise ValueError(f"target cell {target_pos} is outside the {w}x{h} map")
-    ty, tx = divmod(target_pos, w)
+    # Java decodes the index with truncating division, so an index outside the map is
+    # an off-map target whose in-range cells may still be on the map (Build gives -1).
+    tx, ty = java_divmod(target_pos, w)
     sq_range = range_ * range_
     extra = _blocked_set(blocked)
     terrain = state.terrain
@@ -145,7 +151,8 @@ def astar_first_step(
     Args:
         state: The game.
         unit: The unit that would move (its own cell is never tested).
-        target_pos: Target cell index ``x + y * width``.
+        target_pos: Target cell index ``x + y * width``, decoded as Java does (an index
+            off the map is an off-map target; cells within range of it still count).
         range_: Goal radius (squared Euclidean distance at most ``range_**2``).
         blocked: Extra impassable cells (a :class:`ResourceUsage` or cell indices).
 
@@ -254,8 +261,7 @@ class AStarPathFinding:
         ru: Blocked = None,
     ) -> bool:
         """Whether the unit is within ``range_`` of the target or can get there."""
-        w = state.width
-        x, y = target_pos % w, target_pos // w
+        x, y = java_divmod(target_pos, state.width)
         d = (x - unit.x) ** 2 + (y - unit.y) ** 2
         return (
             d <= range_ * range_

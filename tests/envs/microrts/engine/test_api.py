@@ -6,6 +6,7 @@ import pickle
 
 import pytest
 
+from innatecoder.envs.microrts.bots.abstraction import find_path_in_range
 from innatecoder.envs.microrts.engine import (
     CANCEL_ALTERNATING,
     AStarPathFinding,
@@ -15,6 +16,7 @@ from innatecoder.envs.microrts.engine import (
     UnitAction,
     make_unit_type_table,
 )
+from innatecoder.envs.microrts.engine.pathfinding import java_divmod
 from innatecoder.envs.microrts.maps import load_map
 
 
@@ -154,8 +156,22 @@ def test_pathfinding_wrapper():
     assert pf.find_dist_to_position_in_range(w, 5 + 5 * 6, 3, gs) == 7
     assert pf.path_to_position_in_range_exists(w, 2, 3, gs)
     assert pf.find_path(w, 2, gs, ru=ResourceUsage({1, 6})) is None
-    with pytest.raises(ValueError, match="outside"):
-        pf.find_path(w, 99, gs)
+
+
+def test_pathfinding_decodes_off_map_targets_as_java():
+    """An index off the map is decoded with Java's truncating division, as the bots do."""
+    gs, (w, e) = _state([("Worker", 0, 0, 0), ("Worker", 1, 5, 5)])
+    pf = AStarPathFinding()
+    assert java_divmod(38, 6) == (2, 6) and java_divmod(-1, 6) == (-1, 0)
+    # (2, 6) lies one row below the map; (2, 5) is within range 1 of it.
+    assert pf.find_path_to_adjacent_position(e, 38, gs) == UnitAction.move(3)
+    assert pf.find_dist_to_position_in_range(e, 38, 1, gs) == 3
+    assert find_path_in_range(gs, e, 38, 1, None) == UnitAction.move(3)
+    # (-1, 0) (a Build with no site) is in range 1 of (0, 0), where the other worker is.
+    assert pf.path_to_position_in_range_exists(w, -1, 1, gs)
+    assert pf.find_path_to_adjacent_position(e, -1, gs) is None
+    assert find_path_in_range(gs, e, -1, 1, None) is None
+    assert pf.find_path(w, 99, gs) is None  # (3, 16): no cell of the map is in range 0
 
 
 def test_orders_planned_on_a_clone_reach_the_real_units():
