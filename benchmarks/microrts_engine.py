@@ -1,24 +1,29 @@
 """MicroRTS engine throughput: bot-vs-bot games and env steps.
 
-For WorkerRush (player 0) vs LightRush (player 1) on basesWorkers8x8, NoWhereToRun9x8 and
-BWDistantResources32x32 (unit table 2, per-map cycle limits), it plays whole games for a
-fixed CPU time each, asking the bots every cycle (as the Java loop does) and with
-decision-point skipping, and prints games/s and game cycles/s side by side. It then
-steps the two-player PettingZoo env with random masked actions for both players
-(``sample_masked_action`` on the observation's mask; sampling time included) and prints
-env steps/s and game cycles/s, one cycle per step (idle units wait 1 cycle, as in
-gym-microrts) and with decision points (idle units wait 10 cycles, as the bots park).
-Compare with the Java engine by playing the same matchups with ``rts.Game``'s loop in
-the same sitting. Times are the process's CPU time (``time.process_time``), so other load
-on the machine does not skew them. Run:
+For WorkerRush (player 0) vs LightRush (player 1) on basesWorkers8x8, NoWhereToRun9x8,
+BWDistantResources32x32 and BloodBath64x64 (unit table 2, per-map cycle limits), it
+plays whole games for a fixed CPU time each, asking the bots every cycle (as the Java
+loop does) and with skipping (decision points and repeating periods), and prints games/s
+and game cycles/s side by side. It then steps the two-player PettingZoo env with random
+masked actions for both players (``sample_masked_action`` on the observation's mask;
+sampling time included) and prints env steps/s and game cycles/s, one cycle per step
+(idle units wait 1 cycle, as in gym-microrts) and with decision points (idle units wait
+10 cycles, as the bots park). Compare with the Java engine by playing the same matchups
+with ``rts.Game``'s loop in the same sitting and passing its rates with
+``--java-rates FILE`` (a JSON object mapping map names to Java games/s); they are
+printed beside the Python ones. Times are the process's CPU time
+(``time.process_time``), so other load on the machine skews them little. Run:
 
     python benchmarks/microrts_engine.py [--seconds 5] [--repeat 3] [--maps basesWorkers8x8,...]
+        [--java-rates java_games_per_s.json]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -28,7 +33,7 @@ from innatecoder.envs.microrts.engine import GameState, make_unit_type_table
 from innatecoder.envs.microrts.env import sample_masked_action
 from innatecoder.envs.microrts.maps import load_map
 
-MAPS = ("basesWorkers8x8", "NoWhereToRun9x8", "BWDistantResources32x32")
+MAPS = ("basesWorkers8x8", "NoWhereToRun9x8", "BWDistantResources32x32", "BloodBath64x64")
 
 
 def bench_games(map_name: str, skip: bool, seconds: float, p0: str, p1: str) -> dict:
@@ -91,6 +96,28 @@ def bench_env(map_name: str, seconds: float, decision_points: bool) -> dict:
     return {"steps_per_s": steps / elapsed, "cycles_per_s": cycles / elapsed}
 
 
+def read_java_rates(path: Path | None) -> dict[str, float]:
+    """Java games/s per map from ``--java-rates`` (empty when not given)."""
+    if path is None:
+        return {}
+    try:
+        rates = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise SystemExit(f"--java-rates {path}: {exc}") from None
+    if not isinstance(rates, dict) or not all(
+        isinstance(v, int | float) for v in rates.values()
+    ):
+        raise SystemExit(f"--java-rates {path}: expected a JSON object of numbers")
+    return {str(k): float(v) for k, v in rates.items()}
+
+
+def java_columns(java_rate: float | None, python_rate: float) -> str:
+    """The Java rate and the skipping/Java ratio, or blanks when Java was not measured."""
+    if java_rate is None:
+        return ""
+    return f" | {java_rate:>10.1f}{python_rate / java_rate:>10.2f}x"
+
+
 def best(repeat: int, run, *args) -> dict:
     """The run with the highest rate among ``repeat`` runs (the least disturbed one)."""
     runs = [run(*args) for _ in range(max(1, repeat))]
@@ -110,19 +137,26 @@ def main() -> None:
     )
     parser.add_argument("--p0", default="WorkerRush")
     parser.add_argument("--p1", default="LightRush")
+    parser.add_argument(
+        "--java-rates",
+        type=Path,
+        help="JSON object: map name -> Java games/s measured in the same sitting",
+    )
     args = parser.parse_args()
     maps = [m for m in args.maps.split(",") if m]
+    java = read_java_rates(args.java_rates)
     print(
         f"{args.p0} vs {args.p1}, unit table 2, best of {args.repeat} x {args.seconds:g} s "
         "of CPU time per measurement\n"
     )
     head = (
         f"{'map':<26}{'cycles':>7}{'win':>5} | {'every cycle':^24} | "
-        f"{'decision points':^32}"
+        f"{'decision points':^32}" + (f" | {'Java':^22}" if java else "")
     )
     print(head)
     print(
         f"{'':<38} | {'games/s':>10}{'cycles/s':>13} | {'games/s':>10}{'cycles/s':>13}{'asked':>8}"
+        + (f" | {'games/s':>10}{'skip/Java':>11}" if java else "")
     )
     print("-" * len(head))
     for m in maps:
@@ -132,6 +166,7 @@ def main() -> None:
             f"{m:<26}{full['cycles']:>7}{full['winner']:>5} | "
             f"{full['games_per_s']:>10.1f}{full['cycles_per_s']:>13,.0f} | "
             f"{fast['games_per_s']:>10.1f}{fast['cycles_per_s']:>13,.0f}{fast['asked']:>8.0f}"
+            + java_columns(java.get(m), fast["games_per_s"])
         )
     print("\nEnv, random masked actions for both players")
     print(f"{'':<26} | {'one cycle per step':^24} | {'decision points, NONE(10)':^26}")
