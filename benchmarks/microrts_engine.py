@@ -33,7 +33,12 @@ from innatecoder.envs.microrts.engine import GameState, make_unit_type_table
 from innatecoder.envs.microrts.env import sample_masked_action
 from innatecoder.envs.microrts.maps import load_map
 
-MAPS = ("basesWorkers8x8", "NoWhereToRun9x8", "BWDistantResources32x32", "BloodBath64x64")
+MAPS = (
+    "basesWorkers8x8",
+    "NoWhereToRun9x8",
+    "BWDistantResources32x32",
+    "BloodBath64x64",
+)
 
 
 def bench_games(map_name: str, skip: bool, seconds: float, p0: str, p1: str) -> dict:

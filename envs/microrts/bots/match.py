@@ -60,11 +60,7 @@ def jump_to_next_completion(state: GameState) -> bool:
     Returns:
         Whether the game is over (:meth:`~GameState.gameover`).
     """
-    nxt = min((a.end for a in state.assignments.values()), default=state.time + 1)
-    target = min(nxt, state.max_cycles)
-    if target - 1 > state.time:
-        state.wait_until(target - 1)
-    return state.cycle()
+    return state.cycle_to_next_completion()
 
 
 def _all_waiting(state: GameState) -> bool:

@@ -697,28 +697,22 @@ class GameState(ActionRules):
         return min(a.end for a in assignments.values())
 
     # ------------------------------------------------------------------ clock
-    def wait_until(self, time: int) -> None:
-        """Let the clock run to ``time`` over cycles in which nothing completes.
+    def cycle_to_next_completion(self) -> bool:
+        """Run cycles up to and including the next one in which a pending action can end.
 
-        Equal to calling :meth:`cycle` ``time - self.time`` times with no orders, for a
-        ``time`` no later than the cycle before the next pending completion.
+        Equal to calling :meth:`cycle` until then (the cycles in between execute
+        nothing), at the cost of one. With nothing pending it runs one cycle; it never
+        runs past ``max_cycles``.
 
-        Raises:
-            ValueError: ``time`` is in the past, past ``max_cycles``, or a pending
-                action would complete at or before it.
+        Returns:
+            Whether the game is over (:meth:`gameover`).
         """
-        if not self.time <= time <= self.max_cycles:
-            raise ValueError(
-                f"cannot wait until cycle {time}: the game is at cycle {self.time} and "
-                f"ends at {self.max_cycles}"
-            )
-        if self._next_end <= time:
-            for a in self.assignments.values():
-                if a.end <= time:
-                    raise ValueError(
-                        f"cannot wait until cycle {time}: {a!r} completes at {a.end}"
-                    )
-        self.time = time
+        if self.assignments:
+            # a lower bound of every pending end (exact unless a unit died since)
+            target = min(self._next_end, self.max_cycles)
+            if target - 1 > self.time:
+                self.time = target - 1
+        return self.cycle()
 
     def repeat_key(self) -> tuple | None:
         """Everything the rest of the game depends on, with times relative to now.

@@ -190,21 +190,25 @@ def test_orders_planned_on_a_clone_reach_the_real_units():
     assert all(a.unit.player == 0 for a in gs.assignments.values())
 
 
-def test_wait_until_runs_the_clock_but_never_past_a_completion():
-    """Waiting equals idle cycles; it refuses the past, the limit and a due action."""
-    gs, (w, _) = _state([("Worker", 0, 1, 1), ("Worker", 1, 4, 4)])
+def test_cycle_to_next_completion_equals_single_cycles():
+    """The jump lands where cycling one at a time first completes an action."""
+    gs, (w, e) = _state([("Worker", 0, 1, 1), ("Worker", 1, 4, 4)])
     gs.issue([(w, UnitAction.move(1))], 0)  # a worker move lasts 10 cycles
-    gs.wait_until(9)
-    assert gs.time == 9 and (w.x, w.y) == (1, 1)
-    gs.cycle()
+    gs.issue([(e, UnitAction(0, 4))], 1)
+    slow = gs.clone()
+    assert not gs.cycle_to_next_completion()
+    assert gs.time == 4 and gs.action_of(e) is None and (w.x, w.y) == (1, 1)
+    for _ in range(4):
+        slow.cycle()
+    assert slow.repeat_key() == gs.repeat_key() and slow.time == gs.time
+    gs.cycle_to_next_completion()
     assert gs.time == 10 and (w.x, w.y) == (2, 1)
-    gs.issue([(w, UnitAction.move(1))], 0)
-    with pytest.raises(ValueError, match="completes at 20"):
-        gs.wait_until(20)
-    with pytest.raises(ValueError, match="cycle 5"):
-        gs.wait_until(5)
-    with pytest.raises(ValueError, match="ends at"):
-        gs.wait_until(gs.max_cycles + 1)
+    gs.cycle_to_next_completion()
+    assert gs.time == 11  # nothing pending: one cycle
+    gs.issue([(e, UnitAction(0, 500))], 1)
+    gs.max_cycles = 60
+    gs.cycle_to_next_completion()
+    assert gs.time == 60  # never past the cycle limit
 
 
 def test_repeat_key_is_relative_to_the_clock_and_shift_time_keeps_it():
