@@ -29,6 +29,7 @@ import numpy as np
 
 from innatecoder.envs import microrts
 from innatecoder.envs.microrts.bots import make_bot, play_game
+from innatecoder.envs.microrts.bots.astar_kernel import compiled_kernel
 from innatecoder.envs.microrts.engine import GameState, make_unit_type_table
 from innatecoder.envs.microrts.env import sample_masked_action
 from innatecoder.envs.microrts.maps import load_map
@@ -150,9 +151,11 @@ def main() -> None:
     args = parser.parse_args()
     maps = [m for m in args.maps.split(",") if m]
     java = read_java_rates(args.java_rates)
+    search = "compiled (numba)" if compiled_kernel() is not None else "Python"
     print(
         f"{args.p0} vs {args.p1}, unit table 2, best of {args.repeat} x {args.seconds:g} s "
-        "of CPU time per measurement\n"
+        f"of CPU time per measurement; bots' A* search: {search} "
+        "(INNATECODER_NO_JIT=1 for Python)\n"
     )
     head = (
         f"{'map':<26}{'cycles':>7}{'win':>5} | {'every cycle':^24} | "

@@ -49,6 +49,7 @@ from ..engine import (
     UnitType,
 )
 from ..engine.pathfinding import java_divmod
+from . import astar_kernel
 from .base import Bot, PlayerAction, anyone_idle
 
 __all__ = [
@@ -324,80 +325,11 @@ def _search_path(
         for prev in failed[key]:
             if prev[up] and prev[right] and prev[down] and prev[left]:
                 return None
-    # ``seen`` starts as the blocked map (blocked cells are never entered) and holds,
-    # for every cell reached, 2 + the direction of the first step of the path that
-    # reached it first, so the goal's first step needs no walk back along parents.
-    seen = bytearray(claims.padded())
-    seen[start] = 1
-    sq_range = rng * rng
-    ptx = tx + 1
-    pty = ty + 1
-    # Java keeps the open list sorted by f = g + h and pops the lowest f, the newest
-    # node among equal f. With unit steps and the Manhattan heuristic a child's f is
-    # its parent's (a step toward the target along that axis) or two more, so a stack
-    # per f value (a bucket queue) pops exactly the same nodes in the same order.
-    # The start is expanded here (it is not a goal); its children seed the codes.
-    here: list[int] = []
-    far: list[int] = []
-    dx = sx + 1 - ptx
-    dy = sy + 1 - pty
-    n = start - ww
-    if not seen[n]:
-        seen[n] = 2 + DIRECTION_UP
-        (here if dy > 0 else far).append(n)
-    n = start + 1
-    if not seen[n]:
-        seen[n] = 2 + DIRECTION_RIGHT
-        (here if dx < 0 else far).append(n)
-    n = start + ww
-    if not seen[n]:
-        seen[n] = 2 + DIRECTION_DOWN
-        (here if dy < 0 else far).append(n)
-    n = start - 1
-    if not seen[n]:
-        seen[n] = 2 + DIRECTION_LEFT
-        (here if dx > 0 else far).append(n)
-    buckets: list[list[int]] = [here, [], far]
-    cur = 0
-    nb = 3
-    bucket = here
-    while True:
-        if not bucket:
-            cur += 1
-            while cur < nb and not buckets[cur]:
-                cur += 1
-            if cur == nb:
-                break
-            bucket = buckets[cur]
-        pos = bucket.pop()
-        y, x = divmod(pos, ww)
-        dx = x - ptx
-        dy = y - pty
-        if dx * dx + dy * dy <= sq_range:
-            return _MOVES[seen[pos] - 2]
-        if nb < cur + 3:
-            buckets.append([])
-            buckets.append([])
-            nb += 2
-        far = buckets[cur + 2]
-        c = seen[pos]
-        # up, right, down, left
-        n = pos - ww
-        if not seen[n]:
-            seen[n] = c
-            (bucket if dy > 0 else far).append(n)
-        n = pos + 1
-        if not seen[n]:
-            seen[n] = c
-            (bucket if dx < 0 else far).append(n)
-        n = pos + ww
-        if not seen[n]:
-            seen[n] = c
-            (bucket if dy < 0 else far).append(n)
-        n = pos - 1
-        if not seen[n]:
-            seen[n] = c
-            (bucket if dx > 0 else far).append(n)
+    d, seen = astar_kernel.bucket_astar(
+        claims.padded(), ww, start, tx + 1, ty + 1, rng * rng
+    )
+    if d >= 0:
+        return _MOVES[d]
     if failed is not None:
         failed.setdefault(key, []).append(seen)
     return None

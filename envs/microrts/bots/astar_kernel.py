@@ -1,0 +1,266 @@
+"""The bots' A* search loop, in Python and, when numba is installed, compiled.
+
+Java's ``AStarPathFinding`` keeps the open list sorted by f = g + h and pops the lowest
+f, the newest node among equal f; it expands neighbours up, right, down, left and tests
+the goal (squared Euclidean distance to the target at most range²) on the popped node.
+With unit steps and the Manhattan heuristic a child's f is its parent's (a step toward
+the target along that axis) or two more, so a stack per f level (a bucket queue) pops
+exactly the same nodes in the same order.
+
+Both versions take the *padded* blocked map: one byte per cell of the map with a
+blocked border ring, ``(width + 2) * (height + 2)``, nonzero where a path may not go,
+so no neighbour needs a bounds test. They return the direction (0 up, 1 right, 2 down,
+3 left) of the first step of the path to the first goal popped, or -1, and the map of
+cells seen: blocked cells stay nonzero and every cell reached holds 2 + the direction
+of the first step of the path that reached it first (so the goal's first step needs no
+walk back along parents).
+
+The compiled loop (numba, the ``fast`` extra) gives the same answers, cell for cell;
+it is used when numba imports, unless ``INNATECODER_NO_JIT=1`` is set.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "bucket_astar",
+    "bucket_astar_python",
+    "bucket_astar_compiled",
+    "compiled_kernel",
+]
+
+
+def bucket_astar_python(
+    pb: bytearray, ww: int, start: int, ptx: int, pty: int, sq_range: int
+) -> tuple[int, bytearray]:
+    """The search in Python (see the module docstring).
+
+    Args:
+        pb: Padded blocked map (not modified).
+        ww: Padded width (map width + 2).
+        start: Padded index of the start, which must not satisfy the goal.
+        ptx: Padded x of the target (may lie off the map).
+        pty: Padded y of the target.
+        sq_range: Squared goal radius.
+    """
+    seen = bytearray(pb)
+    seen[start] = 1
+    # The start is expanded here (it is not a goal); its children seed the codes.
+    here: list[int] = []
+    far: list[int] = []
+    y, x = divmod(start, ww)
+    dx = x - ptx
+    dy = y - pty
+    n = start - ww
+    if not seen[n]:
+        seen[n] = 2
+        (here if dy > 0 else far).append(n)
+    n = start + 1
+    if not seen[n]:
+        seen[n] = 3
+        (here if dx < 0 else far).append(n)
+    n = start + ww
+    if not seen[n]:
+        seen[n] = 4
+        (here if dy < 0 else far).append(n)
+    n = start - 1
+    if not seen[n]:
+        seen[n] = 5
+        (here if dx > 0 else far).append(n)
+    buckets: list[list[int]] = [here, [], far]
+    cur = 0
+    nb = 3
+    bucket = here
+    while True:
+        if not bucket:
+            cur += 1
+            while cur < nb and not buckets[cur]:
+                cur += 1
+            if cur == nb:
+                return -1, seen
+            bucket = buckets[cur]
+        pos = bucket.pop()
+        y, x = divmod(pos, ww)
+        dx = x - ptx
+        dy = y - pty
+        if dx * dx + dy * dy <= sq_range:
+            return seen[pos] - 2, seen
+        if nb < cur + 3:
+            buckets.append([])
+            buckets.append([])
+            nb += 2
+        far = buckets[cur + 2]
+        c = seen[pos]
+        # up, right, down, left
+        n = pos - ww
+        if not seen[n]:
+            seen[n] = c
+            (bucket if dy > 0 else far).append(n)
+        n = pos + 1
+        if not seen[n]:
+            seen[n] = c
+            (bucket if dx < 0 else far).append(n)
+        n = pos + ww
+        if not seen[n]:
+            seen[n] = c
+            (bucket if dy < 0 else far).append(n)
+        n = pos - 1
+        if not seen[n]:
+            seen[n] = c
+            (bucket if dx > 0 else far).append(n)
+
+
+def _kernel(pb, ww, start, ptx, pty, sq_range):  # pragma: no cover - compiled
+    """The same loop over arrays: one LIFO list per f level, linked through ``below``."""
+    n = pb.shape[0]
+    seen = pb.copy()
+    seen[start] = 1
+    cell = np.empty(n, np.int64)
+    below = np.empty(n, np.int64)
+    heads = np.full(n + 2, -1, np.int64)
+    count = 0
+    y = start // ww
+    x = start - y * ww
+    dx = x - ptx
+    dy = y - pty
+    for d in range(4):
+        if d == 0:
+            nbr, toward = start - ww, dy > 0
+        elif d == 1:
+            nbr, toward = start + 1, dx < 0
+        elif d == 2:
+            nbr, toward = start + ww, dy < 0
+        else:
+            nbr, toward = start - 1, dx > 0
+        if seen[nbr] == 0:
+            seen[nbr] = 2 + d
+            level = 0 if toward else 1
+            cell[count] = nbr
+            below[count] = heads[level]
+            heads[level] = count
+            count += 1
+    cur = 0
+    top = 1
+    while True:
+        i = heads[cur]
+        while i < 0:
+            cur += 1
+            if cur > top:
+                return -1, seen
+            i = heads[cur]
+        heads[cur] = below[i]
+        pos = cell[i]
+        y = pos // ww
+        x = pos - y * ww
+        dx = x - ptx
+        dy = y - pty
+        if dx * dx + dy * dy <= sq_range:
+            return np.int64(seen[pos]) - 2, seen
+        c = seen[pos]
+        if top < cur + 1:
+            top = cur + 1
+        for d in range(4):
+            if d == 0:
+                nbr, toward = pos - ww, dy > 0
+            elif d == 1:
+                nbr, toward = pos + 1, dx < 0
+            elif d == 2:
+                nbr, toward = pos + ww, dy < 0
+            else:
+                nbr, toward = pos - 1, dx > 0
+            if seen[nbr] == 0:
+                seen[nbr] = c
+                level = cur if toward else cur + 1
+                cell[count] = nbr
+                below[count] = heads[level]
+                heads[level] = count
+                count += 1
+
+
+_compiled: Callable | None = None
+_resolved = False
+
+
+def compiled_kernel() -> Callable | None:
+    """The numba-compiled kernel (built on first use), or None.
+
+    None without numba, or with ``INNATECODER_NO_JIT=1``. Importing numba takes a
+    moment, so it happens on the first search, not at import.
+    """
+    global _compiled, _resolved
+    if not _resolved:
+        _resolved = True
+        if os.environ.get("INNATECODER_NO_JIT", "") in ("", "0"):
+            try:
+                import numba
+            except ImportError:
+                return None
+            error: Exception | None = None
+            # an install folder numba cannot write to refuses the on-disk cache
+            for cache in (True, False):
+                try:
+                    _compiled = _compile(numba, cache)
+                    break
+                except Exception as exc:  # broken numba/LLVM: stay in Python
+                    error = exc
+            else:
+                warnings.warn(
+                    f"compiling the A* search failed ({error}); using Python",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
+    return _compiled
+
+
+def _compile(numba: Any, cache: bool) -> Callable:
+    """Compile the kernel now and check one answer (3x3 padded map, target right)."""
+    kernel = numba.njit(cache=cache, nogil=True)(_kernel)
+    probe = np.ones(9, dtype=np.uint8)
+    probe[4] = probe[5] = 0
+    if kernel(probe, 3, 4, 2, 1, 0)[0] != 1:
+        raise RuntimeError("the compiled A* gave a wrong first step")
+    return kernel
+
+
+def bucket_astar_compiled(
+    pb: bytearray, ww: int, start: int, ptx: int, pty: int, sq_range: int
+) -> tuple[int, Any]:
+    """The compiled search (same arguments and answers as :func:`bucket_astar_python`).
+
+    The seen map comes back as a numpy array.
+
+    Raises:
+        RuntimeError: numba is not installed or INNATECODER_NO_JIT is set.
+    """
+    kernel = compiled_kernel()
+    if kernel is None:
+        raise RuntimeError(
+            "the compiled A* needs numba (pip install 'innatecoder[fast]') and "
+            "INNATECODER_NO_JIT unset"
+        )
+    d, seen = kernel(np.frombuffer(pb, dtype=np.uint8), ww, start, ptx, pty, sq_range)
+    return int(d), seen
+
+
+_chosen: Callable[..., tuple[int, Any]] | None = None
+
+
+def bucket_astar(
+    pb: bytearray, ww: int, start: int, ptx: int, pty: int, sq_range: int
+) -> tuple[int, Any]:
+    """The search the bots use: compiled when numba is available, else Python."""
+    global _chosen
+    impl = _chosen
+    if impl is None:
+        impl = _chosen = (
+            bucket_astar_compiled
+            if compiled_kernel() is not None
+            else bucket_astar_python
+        )
+    return impl(pb, ww, start, ptx, pty, sq_range)
