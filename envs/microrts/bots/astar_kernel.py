@@ -117,36 +117,23 @@ def bucket_astar_python(
 
 
 def _kernel(pb, ww, start, ptx, pty, sq_range):  # pragma: no cover - compiled
-    """The same loop over arrays: one LIFO list per f level, linked through ``below``."""
+    """The same loop over arrays: one LIFO list per f level, linked through ``below``.
+
+    The start is pushed first and expanded like any node, except that its children get
+    the codes 2 + direction (it is never a goal: the caller checks that).
+    """
     n = pb.shape[0]
     seen = pb.copy()
     seen[start] = 1
-    cell = np.empty(n, np.int64)
-    below = np.empty(n, np.int64)
+    cell = np.empty(n + 1, np.int64)
+    below = np.empty(n + 1, np.int64)
     heads = np.full(n + 2, -1, np.int64)
-    count = 0
-    y = start // ww
-    x = start - y * ww
-    dx = x - ptx
-    dy = y - pty
-    for d in range(4):
-        if d == 0:
-            nbr, toward = start - ww, dy > 0
-        elif d == 1:
-            nbr, toward = start + 1, dx < 0
-        elif d == 2:
-            nbr, toward = start + ww, dy < 0
-        else:
-            nbr, toward = start - 1, dx > 0
-        if seen[nbr] == 0:
-            seen[nbr] = 2 + d
-            level = 0 if toward else 1
-            cell[count] = nbr
-            below[count] = heads[level]
-            heads[level] = count
-            count += 1
+    cell[0] = start
+    below[0] = -1
+    heads[0] = 0
+    count = 1
     cur = 0
-    top = 1
+    top = 0
     while True:
         i = heads[cur]
         while i < 0:
@@ -160,9 +147,8 @@ def _kernel(pb, ww, start, ptx, pty, sq_range):  # pragma: no cover - compiled
         x = pos - y * ww
         dx = x - ptx
         dy = y - pty
-        if dx * dx + dy * dy <= sq_range:
+        if pos != start and dx * dx + dy * dy <= sq_range:
             return np.int64(seen[pos]) - 2, seen
-        c = seen[pos]
         if top < cur + 1:
             top = cur + 1
         for d in range(4):
@@ -175,7 +161,7 @@ def _kernel(pb, ww, start, ptx, pty, sq_range):  # pragma: no cover - compiled
             else:
                 nbr, toward = pos - 1, dx > 0
             if seen[nbr] == 0:
-                seen[nbr] = c
+                seen[nbr] = 2 + d if pos == start else seen[pos]
                 level = cur if toward else cur + 1
                 cell[count] = nbr
                 below[count] = heads[level]
