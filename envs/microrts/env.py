@@ -526,6 +526,13 @@ class _Game:
         self.max_cycles = max_cycles
         self.reward = reward
         self.weights = np.asarray(weights, dtype=np.float64)
+        for name, flag in (
+            ("decision_points", decision_points),
+            ("info_action_mask", info_action_mask),
+            ("info_state", info_state),
+        ):
+            if not isinstance(flag, bool | np.bool_):
+                raise TypeError(f"{name} must be True or False, got {flag!r}")
         self.decision_points = bool(decision_points)
         self.info_action_mask = bool(info_action_mask)
         self.info_state = bool(info_state)

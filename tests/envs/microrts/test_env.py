@@ -256,6 +256,10 @@ def test_bad_arguments_are_named():
         microrts.parallel_env(opponent="Nobody")
     with pytest.raises(ValueError, match="max_cycles"):
         microrts.parallel_env(max_cycles=0)
+    with pytest.raises(TypeError, match="decision_points must be True or False"):
+        microrts.parallel_env(decision_points="yes")
+    with pytest.raises(TypeError, match="info_state"):
+        microrts.parallel_env(opponent="WorkerRush", info_state=1)
 
 
 def test_package_import_stays_light():
