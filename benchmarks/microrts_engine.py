@@ -159,7 +159,7 @@ def main() -> None:
     )
     head = (
         f"{'map':<26}{'cycles':>7}{'win':>5} | {'every cycle':^24} | "
-        f"{'decision points':^32}" + (f" | {'Java':^22}" if java else "")
+        f"{'skipping':^32}" + (f" | {'Java':^22}" if java else "")
     )
     print(head)
     print(
