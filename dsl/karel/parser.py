@@ -11,6 +11,10 @@ or a code fence. :func:`parse_answer` finds every program in a free-text answer.
 Two rewrites keep trees inside the reference grammar without changing behaviour:
 ``not not h`` becomes ``h``, and ``IFELSE (not h) A ELSE B`` becomes
 ``IFELSE (h) B ELSE A`` (the reference grammar gives IFELSE a bare perception).
+
+Every malformed text raises :class:`~innatecoder.dsl.errors.ParseError`: loop counts
+must be 0..19, and a count longer than six digits (leading zeros aside) is refused
+before any conversion, so thousands of digits cost nothing and never reach ``int``.
 """
 
 from __future__ import annotations
@@ -28,6 +32,9 @@ _P = _G.by_name
 _ACTION_NAMES = {a.lower(): a for a in ACTIONS}
 _PERCEPTION_NAMES = {p.lower(): p for p in PERCEPTIONS}
 _KEYWORDS = {"def", "run", "while", "repeat", "if", "ifelse", "else", "not"}
+#: Longest loop count (leading zeros aside) converted to an int; longer is an error
+#: at once. Counts are 0..19, so 6 digits leaves room for a clear "outside" message.
+_MAX_COUNT_DIGITS = 6
 
 _TOKEN = re.compile(
     r"""
@@ -255,11 +262,16 @@ class _Parser:
             self.expect_punct(")", "after the loop count")
             return node
         if t.kind in ("rep", "num"):
-            n = int(t.text.split("=")[-1])
-            if n not in NUMBERS:
+            digits = t.text.split("=")[-1].strip().lstrip("0") or "0"
+            span = f"{NUMBERS.start}..{NUMBERS.stop - 1}"
+            if len(digits) > _MAX_COUNT_DIGITS:
+                # Never int() it: Python refuses over 4300 digits, and it is no count.
                 raise self.error(
-                    f"loop count {n} is outside {NUMBERS.start}..{NUMBERS.stop - 1}"
+                    f"loop count of {len(digits)} digits is outside {span}"
                 )
+            n = int(digits)
+            if n not in NUMBERS:
+                raise self.error(f"loop count {n} is outside {span}")
             self.i += 1
             return _G.node_class(_P[f"R={n}"], ())
         raise self.error(f"expected a loop count like R=3, got {self._show()}")

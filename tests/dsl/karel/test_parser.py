@@ -290,3 +290,58 @@ def test_option_file(tmp_path):
     assert result.rejected == 1 and "fly" in result.reasons[0]
     with pytest.raises(FileNotFoundError):
         load_option_file(tmp_path / "missing.txt")
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "REPEAT R=" + "9" * 5000 + " move",  # past Python's int-string limit
+        "REPEAT (" + "7" * 5000 + ") { move }",
+        "DEF run m( REPEAT R=" + "1" * 40 + " r( move r) m)",
+        "REPEAT R=1234567 move",
+    ],
+)
+def test_huge_loop_count_is_a_parse_error(text):
+    """A loop count of thousands of digits is a ParseError, not a bare ValueError."""
+    with pytest.raises(ParseError, match="outside 0..19"):
+        parse(text)
+    with pytest.raises(ParseError):
+        parse_fragment(text.split(" ", 1)[1].split(" ")[0], "number")
+    programs, errors = parse_answer(text)
+    assert programs == [] and len(errors) == 1 and "outside" in errors[0]
+
+
+def test_loop_count_with_leading_zeros_still_parses():
+    """Leading zeros do not count towards the digit bound: R=000…03 is R=3."""
+    assert parse("REPEAT R=" + "0" * 50 + "3 move").to_leaps() == (
+        "DEF run m( REPEAT R=3 r( move r) m)"
+    )
+
+
+_GARBAGE_PIECES = st.sampled_from(
+    ["DEF", "run", "m(", "m)", "c(", "c)", "w(", "w)", "r(", "r)", "i(", "i)", "e(",
+     "e)", "WHILE", "REPEAT", "IF", "IFELSE", "ELSE", "not", "!", "R=", "R=3",
+     "R=" + "9" * 4400, "9" * 4400, "{", "}", "(", ")", ";", ",", ":", "move",
+     "frontIsClear", "markersPresent", "<program>", "</program>", "```", "\n", " ",
+     "/*", "*/", "//", "#", "\x00", "é", "٣"]
+)  # fmt: skip
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.one_of(
+        st.text(max_size=200),
+        st.lists(_GARBAGE_PIECES, max_size=40).map(" ".join),
+        st.lists(_GARBAGE_PIECES, max_size=40).map("".join),
+    )
+)
+def test_random_text_raises_only_parse_error(text):
+    """Any text either parses or raises ParseError; parse_answer never raises."""
+    for read in (parse, *(lambda t, s=s: parse_fragment(t, s) for s in
+                         ("statement", "condition", "number", "action"))):  # fmt: skip
+        try:
+            read(text)
+        except ParseError:
+            pass
+    programs, errors = parse_answer(text)
+    assert all(isinstance(e, str) for e in errors)
