@@ -11,6 +11,8 @@ offline.
 from __future__ import annotations
 
 import email.utils
+import json
+import math
 import os
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -24,7 +26,9 @@ __all__ = [
     "Backend",
     "OpenAICompatibleBackend",
     "DUMMY_API_KEY",
+    "MAX_RESPONSE_BYTES",
     "generate_for_task",
+    "parse_completion",
 ]
 
 #: Key sent to local servers (vLLM, Ollama, llama.cpp) that need none.
@@ -32,6 +36,14 @@ DUMMY_API_KEY = "sk-no-key-required"
 
 _OPENAI_HOST = "api.openai.com"
 _RETRY_STATUS = frozenset({408, 409, 425, 429})
+
+#: Largest reply body read from a server; past it the reply is refused as malformed
+#: (128 answers of a few thousand tokens each fit many times over).
+MAX_RESPONSE_BYTES = 64 * 2**20
+
+
+class _BadReply(BackendError):
+    """A reply the client cannot use (retried like a server error)."""
 
 
 @runtime_checkable
@@ -55,8 +67,16 @@ class Backend(Protocol):
         ...
 
 
+def _is_int(value: object) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _is_number(value: object) -> bool:
+    return _is_int(value) or isinstance(value, float)
+
+
 def _check_count(n: object) -> int:
-    if isinstance(n, bool) or not isinstance(n, int):
+    if not _is_int(n):
         raise TypeError(f"n must be an int, got {n!r}")
     if n < 1:
         raise ValueError(f"n must be at least 1, got {n}")
@@ -97,15 +117,70 @@ def _retry_after(exc: Exception) -> float | None:
     return max(0.0, parsed.timestamp() - time.time())
 
 
+def _excerpt(data: bytes) -> str:
+    text = data[:80].decode("utf-8", errors="replace")
+    return repr(text) + ("..." if len(data) > 80 else "")
+
+
+def parse_completion(body: bytes, content_type: str = "") -> list[str]:
+    """Read the answers out of a chat-completions reply body, checking its shape.
+
+    ``message.content`` of ``null`` (a refusal, a tool call) counts as an empty answer.
+
+    Raises:
+        BackendError: the body is not UTF-8 JSON, not an object, carries an ``error``,
+            has no choices, or a choice lacks a message with string content.
+    """
+    kind = f" ({content_type})" if content_type else ""
+    try:
+        reply = json.loads(body.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise _BadReply(
+            f"the reply{kind} is not UTF-8 text: {_excerpt(body)}"
+        ) from None
+    except json.JSONDecodeError as exc:
+        raise _BadReply(
+            f"the reply{kind} is not valid JSON ({exc.msg}; cut short?): "
+            f"{_excerpt(body)}"
+        ) from None
+    if not isinstance(reply, dict):
+        raise _BadReply(
+            f"the reply is not a JSON object but a {type(reply).__name__}: "
+            f"{_excerpt(body)}"
+        )
+    if reply.get("error") is not None:
+        error = reply["error"]
+        message = error.get("message", error) if isinstance(error, dict) else error
+        raise _BadReply(f"the reply is an error: {message!r:.200}")
+    choices = reply.get("choices")
+    if not isinstance(choices, list) or not choices:
+        raise _BadReply(f"the reply has no choices: {_excerpt(body)}")
+    answers: list[str] = []
+    for number, choice in enumerate(choices):
+        message = choice.get("message") if isinstance(choice, dict) else None
+        if not isinstance(message, dict):
+            raise _BadReply(f"choice {number} has no 'message' object: {choice!r:.80}")
+        content = message.get("content")
+        if content is not None and not isinstance(content, str):
+            raise _BadReply(
+                f"choice {number}'s message content is not a string: {content!r:.80}"
+            )
+        answers.append(content or "")
+    return answers
+
+
 class OpenAICompatibleBackend:
     """Chat-completions client for OpenAI, vLLM, Ollama and llama.cpp servers.
 
     Servers that ignore ``n`` (answer one choice per request) are topped up with further
-    calls until ``n`` answers are in hand. Failed requests (timeouts, connection
-    errors, HTTP 408/409/425/429 and 5xx) are retried with exponential backoff,
-    honouring a server's ``Retry-After``; the ``openai`` client's own retries are
-    switched off so the schedule is the one configured here and every attempt is
-    counted in the recording.
+    calls until ``n`` answers are in hand; a server that sends more choices than asked
+    for has the surplus dropped (the recording's ``returned`` says how many came).
+    Failed requests (timeouts, connection errors, HTTP 408/409/425/429 and 5xx, and
+    200 replies that are not a usable chat completion: cut-off JSON, an HTML page, a
+    choice without a message) are retried with exponential backoff, honouring a
+    server's ``Retry-After``; the ``openai`` client's own retries are switched off so
+    the schedule is the one configured here and every attempt is counted in the
+    recording.
 
     Args:
         model: Model name as the server knows it (``gpt-4o-mini``, ``llama3.1:8b``).
@@ -119,7 +194,8 @@ class OpenAICompatibleBackend:
         max_tokens: Cap on answer length (``None``: the server's default).
         seed: Sampling seed for servers that accept one; request k of this backend
             sends ``seed + k``, so top-up requests do not repeat one sample.
-        timeout: Seconds before one request is abandoned (and retried).
+        timeout: Seconds before one request is abandoned (and retried), also when
+            the server keeps sending its reply a byte at a time.
         max_retries: Retries of one request before :class:`BackendError` is raised.
         backoff_initial: Wait before the first retry, in seconds; doubles each retry.
         backoff_max: Longest wait between two attempts, in seconds.
@@ -155,18 +231,28 @@ class OpenAICompatibleBackend:
             raise ValueError(
                 f"base_url must start with http:// or https://, got {base_url!r}"
             )
-        if not isinstance(timeout, int | float) or timeout <= 0:
+        if not _is_number(timeout) or not 0 < timeout < math.inf:
             raise ValueError(
-                f"timeout must be a positive number of seconds, got {timeout!r}"
+                f"timeout must be a positive, finite number of seconds, got {timeout!r}"
             )
-        if not isinstance(max_retries, int) or max_retries < 0:
+        if not _is_int(max_retries) or max_retries < 0:
             raise ValueError(
                 f"max_retries must be a non-negative int, got {max_retries!r}"
             )
-        if backoff_initial < 0 or backoff_max < 0:
+        for name, value in (
+            ("backoff_initial", backoff_initial),
+            ("backoff_max", backoff_max),
+        ):
+            if not _is_number(value) or not 0 <= value < math.inf:
+                raise ValueError(
+                    f"{name} (seconds) must be a finite number >= 0, got {value!r}"
+                )
+        if max_tokens is not None and (not _is_int(max_tokens) or max_tokens < 1):
             raise ValueError(
-                f"backoff times must be >= 0, got {backoff_initial!r}, {backoff_max!r}"
+                f"max_tokens must be a positive int or None, got {max_tokens!r}"
             )
+        if seed is not None and not _is_int(seed):
+            raise TypeError(f"seed must be an int or None, got {seed!r}")
         self.model = model
         self.base_url = base_url
         self.temperature = _check_temperature(temperature)
@@ -232,6 +318,41 @@ class OpenAICompatibleBackend:
             return exc.status_code in _RETRY_STATUS or exc.status_code >= 500
         return False
 
+    def _attempt(self, kwargs: Mapping[str, Any]) -> list[str]:
+        """Send one request and read its reply, within ``timeout`` seconds in all.
+
+        The body is streamed so that a server sending a byte now and then cannot hold
+        the request open past the deadline (the ``openai`` client's timeout bounds
+        each wait for a byte, not the whole reply).
+        """
+        deadline = time.monotonic() + self.timeout
+        completions = self.client.chat.completions
+        body = bytearray()
+        with completions.with_streaming_response.create(**kwargs) as response:
+            content_type = response.headers.get("content-type", "")
+            try:
+                for chunk in response.iter_bytes():
+                    body += chunk
+                    if len(body) > MAX_RESPONSE_BYTES:
+                        raise _BadReply(
+                            f"the reply is longer than {MAX_RESPONSE_BYTES} bytes"
+                        )
+                    if time.monotonic() > deadline:
+                        raise _BadReply(
+                            f"the reply took longer than the timeout of "
+                            f"{self.timeout:g} s ({len(body)} bytes had arrived)"
+                        )
+            except _BadReply:
+                raise
+            except Exception as exc:
+                # the HTTP transport's own errors (a read timeout, a connection
+                # closed mid-body), whichever package the openai client uses
+                raise _BadReply(
+                    f"reading the reply failed after {len(body)} bytes "
+                    f"({type(exc).__name__}: {exc})"
+                ) from exc
+        return parse_completion(bytes(body), content_type)
+
     def _request(self, kwargs: Mapping[str, Any]) -> tuple[list[str], int]:
         """One request with retries; returns its answers and the attempts it took."""
         import openai
@@ -240,21 +361,16 @@ class OpenAICompatibleBackend:
         while True:
             attempt += 1
             try:
-                response = self.client.chat.completions.create(**kwargs)
-                answers = [(c.message.content or "") for c in (response.choices or [])]
-                if not answers:
-                    raise BackendError(
-                        f"server at {self.base_url!r} returned no choices"
-                    )
-                return answers, attempt
-            except (openai.OpenAIError, BackendError) as exc:
-                retryable = isinstance(exc, BackendError) or self._is_retryable(exc)
+                return self._attempt(kwargs), attempt
+            except (openai.OpenAIError, _BadReply) as exc:
+                retryable = isinstance(exc, _BadReply) or self._is_retryable(exc)
                 if not retryable or attempt > self.max_retries:
                     what = "gave up after" if retryable else "failed on"
+                    why = "" if isinstance(exc, _BadReply) else type(exc).__name__
                     raise BackendError(
                         f"chat completion at {self.base_url or 'OpenAI'!r} (model "
                         f"{self.model!r}) {what} attempt {attempt}: "
-                        f"{type(exc).__name__}: {exc}"
+                        f"{why + ': ' if why else ''}{exc}"
                     ) from exc
                 delay = min(self.backoff_max, self.backoff_initial * 2 ** (attempt - 1))
                 hinted = _retry_after(exc)
@@ -296,19 +412,22 @@ class OpenAICompatibleBackend:
             if self.extra_body:
                 kwargs["extra_body"] = self.extra_body
             got, attempts = self._request(kwargs)
+            # a server may send more choices than were asked for: keep exactly the
+            # number asked, and record how many came (``returned``)
+            returned, got = len(got), got[:ask]
             if self.recorder is not None:
                 params = {k: v for k, v in kwargs.items() if k != "messages"}
                 params.update(
                     backend="openai-compatible",
                     base_url=self.base_url,
                     attempts=attempts,
-                    returned=len(got),
+                    returned=returned,
                 )
                 self.recorder.write_call(
                     checked, got, params=params, task=task, variant=variant
                 )
             answers.extend(got)
-        return answers[:n]
+        return answers
 
 
 def generate_for_task(

@@ -17,7 +17,12 @@ class ChatServer:
 
     Each request takes the next scripted step from ``script`` (then falls back to
     answering normally): ``("status", code)`` answers with that HTTP error,
-    ``("sleep", seconds)`` stalls before answering (to trigger client timeouts).
+    ``("sleep", seconds)`` stalls before answering (to trigger client timeouts),
+    ``("raw", body, content_type)`` answers 200 with exactly those bytes,
+    ``("json", obj)`` answers 200 with ``obj`` as JSON, ``("count", k)`` answers with
+    ``k`` choices whatever ``n`` says, ``("cut",)`` announces the whole reply but
+    closes the connection half way, and ``("trickle", seconds)`` sends the reply a few
+    bytes at a time with that pause between them (a server that never quite stalls).
     Normal answers are ``answer_fn(request_number, choice)``; with ``ignore_n`` the
     server returns a single choice whatever ``n`` says, as Ollama and llama.cpp do.
     """
@@ -38,17 +43,33 @@ class ChatServer:
                 pass
 
             def _send(
-                self, code: int, body: dict[str, Any], extra: dict[str, str]
+                self,
+                code: int,
+                body: Any,
+                extra: dict[str, str],
+                *,
+                content_type: str = "application/json",
+                step: tuple[Any, ...] = ("ok",),
             ) -> None:
-                data = json.dumps(body).encode()
+                data = body if isinstance(body, bytes) else json.dumps(body).encode()
                 try:
                     self.send_response(code)
-                    self.send_header("Content-Type", "application/json")
+                    self.send_header("Content-Type", content_type)
                     self.send_header("Content-Length", str(len(data)))
                     for key, value in extra.items():
                         self.send_header(key, value)
                     self.end_headers()
-                    self.wfile.write(data)
+                    if step[0] == "cut":
+                        self.wfile.write(data[: len(data) // 2])
+                        self.wfile.flush()
+                        self.close_connection = True
+                    elif step[0] == "trickle":
+                        for start in range(0, len(data), 8):
+                            self.wfile.write(data[start : start + 8])
+                            self.wfile.flush()
+                            time.sleep(step[1])
+                    else:
+                        self.wfile.write(data)
                 except (BrokenPipeError, ConnectionResetError):
                     pass
 
@@ -70,9 +91,17 @@ class ChatServer:
                     error = {"message": f"scripted {step[1]}", "type": "server_error"}
                     self._send(step[1], {"error": error}, extra)
                     return
+                if step[0] == "raw":
+                    self._send(200, step[1], {}, content_type=step[2])
+                    return
+                if step[0] == "json":
+                    self._send(200, step[1], {})
+                    return
                 if step[0] == "sleep":
                     time.sleep(step[1])
                 count = 1 if server.ignore_n else int(body.get("n", 1))
+                if step[0] == "count":
+                    count = step[1]
                 choices = [
                     {
                         "index": i,
@@ -96,7 +125,7 @@ class ChatServer:
                         "total_tokens": 2,
                     },
                 }
-                self._send(200, reply, {})
+                self._send(200, reply, {}, step=step)
 
         self.httpd = ThreadingHTTPServer(("127.0.0.1", 0), Handler)
         self.httpd.daemon_threads = True

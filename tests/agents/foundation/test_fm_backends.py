@@ -253,3 +253,95 @@ def test_seeded_requests_get_distinct_seeds(chat_server, tmp_path):
     backend, _ = make_backend(chat_server, tmp_path, seed=7)
     backend.generate(build_prompt("Harvester"), n=3)
     assert [r["seed"] for r in chat_server.requests] == [7, 8, 9]
+
+
+def _completion(choices):
+    return {"id": "c", "object": "chat.completion", "created": 0, "model": "m",
+            "choices": choices}  # fmt: skip
+
+
+_MALFORMED = {
+    "truncated JSON": ("raw", b'{"id": "c", "choices": [{"index": 0, "mess', "json"),
+    "HTML page": ("raw", b"<html><body>502 Bad Gateway</body></html>", "text/html"),
+    "empty body": ("raw", b"", "application/json"),
+    "non-UTF-8 body": ("raw", b'{"choices": "\xff\xfe"}', "application/json"),
+    "JSON list": ("json", [1, 2, 3]),
+    "no choices": ("json", _completion([])),
+    "choice without message": ("json", _completion([{"index": 0}])),
+    "choice that is a string": ("json", _completion(["run { move }"])),
+    "content that is a number": (
+        "json",
+        _completion([{"index": 0, "message": {"role": "assistant", "content": 5}}]),
+    ),
+    "error object with status 200": ("json", {"error": {"message": "model busy"}}),
+    "connection closed mid-reply": ("cut",),
+}
+
+
+@pytest.mark.parametrize("step", _MALFORMED.values(), ids=list(_MALFORMED))
+def test_malformed_answer_is_retried_then_succeeds(chat_server, tmp_path, step):
+    """A 200 reply the client cannot use is retried like a server error."""
+    if step[0] == "raw" and step[2] == "json":
+        step = ("raw", step[1], "application/json")
+    chat_server.script = [step]
+    backend, waits = make_backend(chat_server, tmp_path)
+    answers = backend.generate(build_prompt("Seeder"), n=2)
+    assert len(answers) == 2 and all(isinstance(a, str) for a in answers)
+    assert len(chat_server.requests) == 2 and len(waits) == 1
+    assert read_recording(tmp_path / "rec.jsonl").answers[0].params["attempts"] == 2
+
+
+@pytest.mark.parametrize(
+    "step, reason",
+    [
+        (("raw", b'{"choices": [', "application/json"), "not valid JSON"),
+        (("raw", b"<html>oops</html>", "text/html"), "text/html"),
+        (("json", [1, 2]), "not a JSON object"),
+        (("json", _completion([{"index": 0}])), "choice 0 has no 'message'"),
+        (("json", {"error": {"message": "model busy"}}), "model busy"),
+    ],
+)
+def test_malformed_answers_end_in_backend_error(chat_server, tmp_path, step, reason):
+    """A server that keeps answering nonsense gives a BackendError saying why."""
+    chat_server.script = [step] * 3
+    backend, waits = make_backend(chat_server, tmp_path, max_retries=2)
+    with pytest.raises(BackendError, match="gave up after attempt 3") as info:
+        backend.generate(build_prompt("Seeder"))
+    assert reason in str(info.value)
+    assert len(waits) == 2
+    assert not (tmp_path / "rec.jsonl").exists()
+
+
+def test_surplus_choices_are_dropped_and_counted(chat_server, tmp_path):
+    """A server sending 5 choices for n=2 yields and records exactly 2."""
+    chat_server.script = [("count", 5)]
+    backend, _ = make_backend(chat_server, tmp_path)
+    answers = backend.generate(build_prompt("Snake"), n=2)
+    records = read_recording(tmp_path / "rec.jsonl").answers
+    assert [r.answer for r in records] == answers and len(answers) == 2
+    assert records[0].params["returned"] == 5 and records[0].params["n"] == 2
+
+
+def test_a_server_trickling_bytes_is_timed_out(chat_server, tmp_path):
+    """A reply that arrives a few bytes at a time is abandoned after the timeout."""
+    chat_server.script = [("trickle", 0.05)]
+    backend, waits = make_backend(chat_server, tmp_path, timeout=0.3)
+    assert len(backend.generate(build_prompt("Seeder"), n=1)) == 1
+    assert len(waits) == 1 and len(chat_server.requests) == 2
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"timeout": float("inf")}, "timeout"),
+        ({"timeout": float("nan")}, "timeout"),
+        ({"backoff_max": float("nan")}, "backoff"),
+        ({"max_tokens": 0}, "max_tokens"),
+        ({"seed": "7"}, "seed"),
+        ({"max_retries": True}, "max_retries"),
+    ],
+)
+def test_unbounded_or_mistyped_settings_are_refused(kwargs, match):
+    """Infinite/NaN timeouts, a zero max_tokens or a string seed raise at once."""
+    with pytest.raises((TypeError, ValueError), match=match):
+        OpenAICompatibleBackend("m", base_url="http://127.0.0.1:9/v1", **kwargs)
