@@ -17,13 +17,21 @@ from gymnasium import spaces
 from innatecoder.envs.karel import rendering
 from innatecoder.envs.karel.world import NUM_CHANNELS, KarelWorld
 
-__all__ = ["KarelEnv", "TaskParams"]
+__all__ = ["KarelEnv", "TaskParams", "MAX_GRID_SIZE", "RESET_OPTIONS"]
 
 #: Task constants fixed by the layout (marker position, key cell, ...).
 TaskParams = dict[str, Any]
 
 # Initial layouts kept per env instance; evaluation reuses seeds 0..15 endlessly.
 _LAYOUT_CACHE_SIZE = 256
+
+#: Largest height or width accepted (outer walls included). The tasks are defined on
+#: 8x8 to 14x22 grids; 100 keeps a reset of any task in the milliseconds, where a
+#: 10,000-cell side took over a minute and hundreds of MB.
+MAX_GRID_SIZE = 100
+
+#: Keys ``reset(options=...)`` understands.
+RESET_OPTIONS: tuple[str, ...] = ("task_seed",)
 
 
 class KarelEnv(gym.Env[np.ndarray, np.int64]):
@@ -111,8 +119,16 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
         """Start an episode on the layout of task seed ``seed``.
 
         Without a seed, the next task seed is drawn from the env's ``np_random``.
-        ``options={"task_seed": s}`` picks a layout without reseeding ``np_random``.
+        ``options={"task_seed": s}`` picks a layout without reseeding ``np_random``;
+        any other key is a ``ValueError`` (a misspelt option must not go unnoticed).
         """
+        if options:
+            unknown = sorted(str(k) for k in options if k not in RESET_OPTIONS)
+            if unknown:
+                raise ValueError(
+                    f"{self.task_name}: unknown reset option(s) {unknown}; "
+                    f"valid keys are {list(RESET_OPTIONS)}"
+                )
         if seed is not None:
             self._reseed(seed)
         if options and "task_seed" in options:
@@ -241,6 +257,10 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
         if value < minimum:
             raise ValueError(
                 f"{cls.task_name}: {name} must be at least {minimum}, got {value}"
+            )
+        if value > MAX_GRID_SIZE:
+            raise ValueError(
+                f"{cls.task_name}: {name} must be at most {MAX_GRID_SIZE}, got {value}"
             )
         return value
 

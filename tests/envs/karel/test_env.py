@@ -126,6 +126,21 @@ def test_task_seed_option_picks_a_layout():
     assert info["task_seed"] == 7
 
 
+@pytest.mark.parametrize("env_id", KAREL_IDS)
+def test_unknown_reset_option_is_rejected(env_id):
+    """A misspelt reset option is a ValueError naming it and the valid keys."""
+    env = gym.make(env_id)
+    with pytest.raises(ValueError, match=r"\['taskseed'\].*\['task_seed'\]"):
+        env.reset(seed=0, options={"taskseed": 3})
+    env.reset(options={"task_seed": 3})  # the valid key still works
+
+
+def test_largest_allowed_size_resets():
+    """The size cap itself is accepted (100x100)."""
+    obs, _ = gym.make("Karel-Seeder-v0", height=100, width=100).reset(seed=0)
+    assert obs.shape == (16, 100, 100)
+
+
 def test_crash_ends_episode_without_penalty():
     """A move into the outer wall ends the episode with reward 0 and crashed=True."""
     env = gym.make("Karel-Seeder-v0")
@@ -176,6 +191,8 @@ def test_step_before_reset_and_after_the_end():
     "env_id, kwargs, error, message",
     [
         ("Karel-Seeder-v0", {"height": 3}, ValueError, "at least"),
+        ("Karel-Seeder-v0", {"height": 10_000, "width": 10_000}, ValueError, "at most"),
+        ("Karel-Maze-v0", {"width": 101}, ValueError, "width must be at most 100"),
         ("Karel-Seeder-v0", {"width": "8"}, TypeError, "int"),
         ("Karel-CleanHouse-v0", {"height": 10}, ValueError, "fixed map"),
         (
