@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from innatecoder.agents.cli.embedding import add_train_embedding_parser
 from innatecoder.agents.harness.cli import add_compare_parser, add_run_parser
 
 __all__ = ["DEMO_PROGRAMS", "add_parser"]
@@ -73,6 +74,7 @@ def add_parser(groups: Any) -> None:
     demo.set_defaults(handler=_demo)
     add_run_parser(sub)
     add_compare_parser(sub)
+    add_train_embedding_parser(sub)
 
 
 def _demo(args: argparse.Namespace) -> int:
