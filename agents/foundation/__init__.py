@@ -26,6 +26,7 @@ from innatecoder.agents.foundation.errors import (
     BackendError,
     FoundationModelError,
     RecordingError,
+    RecordingWarning,
     ReplayError,
 )
 from innatecoder.agents.foundation.prompts import (
@@ -60,6 +61,7 @@ __all__ = [
     "PromptRecord",
     "Recording",
     "RecordingError",
+    "RecordingWarning",
     "RecordingWriter",
     "ReplayBackend",
     "ReplayError",

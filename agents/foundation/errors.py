@@ -1,4 +1,4 @@
-"""Exceptions of the foundation-model layer."""
+"""Exceptions (and the one warning) of the foundation-model layer."""
 
 from __future__ import annotations
 
@@ -6,6 +6,7 @@ __all__ = [
     "FoundationModelError",
     "BackendError",
     "RecordingError",
+    "RecordingWarning",
     "ReplayError",
 ]
 
@@ -20,6 +21,10 @@ class BackendError(FoundationModelError):
 
 class RecordingError(FoundationModelError, ValueError):
     """A recording file is malformed (bad JSON, missing field, unknown prompt id)."""
+
+
+class RecordingWarning(UserWarning):
+    """A recording was usable only in part (its last line was cut off mid-write)."""
 
 
 class ReplayError(FoundationModelError, LookupError):

@@ -12,7 +12,9 @@ corpus) and which call and choice of that call it was::
      "source": "model", "call": 0, "choice": 0, "timestamp": "2026-12-13T19:30:00Z",
      "params": {"model": "gpt-4o", "temperature": 1.0, ...}, "answer": "<program>..."}
 
-API keys are never written.
+API keys are never written. A crash while a line is written leaves that line cut
+off: readers skip a cut last line with a :class:`RecordingWarning` naming it, and a
+writer appending to the file removes it first, so the complete lines stay usable.
 """
 
 from __future__ import annotations
@@ -20,13 +22,14 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from collections.abc import Iterable, Mapping, Sequence
+import warnings
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from innatecoder.agents.foundation.errors import RecordingError
+from innatecoder.agents.foundation.errors import RecordingError, RecordingWarning
 
 __all__ = [
     "FORMAT_VERSION",
@@ -161,6 +164,23 @@ def _require(line: Mapping[str, Any], key: str, kind: type, where: str) -> Any:
     return value
 
 
+def _optional(
+    line: Mapping[str, Any], key: str, kind: type, default: Any, where: str
+) -> Any:
+    """Field ``key`` if present (of type ``kind``, never a bool), else ``default``."""
+    if key not in line:
+        return default
+    value = line[key]
+    if default is None and value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, kind):
+        raise RecordingError(
+            f"{where}: field {key!r} must be {kind.__name__}"
+            f"{' or null' if default is None else ''}, got {value!r:.60}"
+        )
+    return value
+
+
 def _parse_line(line: Mapping[str, Any], where: str) -> PromptRecord | AnswerRecord:
     kind = line.get("type")
     if kind == "prompt":
@@ -179,25 +199,87 @@ def _parse_line(line: Mapping[str, Any], where: str) -> PromptRecord | AnswerRec
         return PromptRecord(
             pid,
             tuple((m["role"], m["content"]) for m in messages),
-            line.get("task"),
-            line.get("variant"),
+            _optional(line, "task", str, None, where),
+            _optional(line, "variant", str, None, where),
         )
     if kind == "answer":
-        params = line.get("params", {})
-        if not isinstance(params, dict):
-            raise RecordingError(f"{where}: field 'params' must be an object")
         return AnswerRecord(
             prompt_id=_require(line, "prompt_id", str, where),
             answer=_require(line, "answer", str, where),
-            source=str(line.get("source", "model")),
-            call=int(line.get("call", 0)),
-            choice=int(line.get("choice", 0)),
-            timestamp=str(line.get("timestamp", "")),
-            task=line.get("task"),
-            variant=line.get("variant"),
-            params=params,
+            source=_optional(line, "source", str, "model", where),
+            call=_optional(line, "call", int, 0, where),
+            choice=_optional(line, "choice", int, 0, where),
+            timestamp=_optional(line, "timestamp", str, "", where),
+            task=_optional(line, "task", str, None, where),
+            variant=_optional(line, "variant", str, None, where),
+            params=_optional(line, "params", dict, {}, where),
         )
     raise RecordingError(f"{where}: unknown line type {kind!r}")
+
+
+def _lines(path: str | os.PathLike[str]) -> Iterator[tuple[str, int, bytes]]:
+    """Yield ``(where, byte offset, raw line)`` for each line of ``path``."""
+    if os.path.isdir(path):
+        raise RecordingError(f"{path} is a directory, not a recording file")
+    with open(path, "rb") as handle:
+        offset = 0
+        for number, raw in enumerate(handle, start=1):
+            yield f"{path}:{number}", offset, raw
+            offset += len(raw)
+
+
+def _decode(raw: bytes, where: str) -> Any:
+    """The JSON value of one raw line (``None`` for a blank line)."""
+    try:
+        text = raw.decode("utf-8-sig" if where.endswith(":1") else "utf-8")
+    except UnicodeDecodeError as exc:
+        raise RecordingError(
+            f"{where}: not UTF-8 text (byte {exc.start + 1} of the line is "
+            f"{raw[exc.start : exc.start + 1]!r})"
+        ) from None
+    if not text.strip():
+        return None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise RecordingError(f"{where}: not valid JSON ({exc.msg})") from None
+
+
+def _is_cut(raw: bytes) -> bool:
+    """Whether ``raw`` (a line that failed to parse) is a record cut off mid-write.
+
+    Only a last line can lack its newline; it must start like a record does, so that
+    some other text file is never mistaken for a damaged recording.
+    """
+    return not raw.endswith(b"\n") and raw.lstrip(b"\xef\xbb\xbf \t").startswith(b"{")
+
+
+def _read_file(
+    path: str | os.PathLike[str],
+) -> tuple[list[PromptRecord | AnswerRecord], tuple[str, int] | None]:
+    """Parse one file: its records, and where its cut last line starts, if any."""
+    records: list[PromptRecord | AnswerRecord] = []
+    for where, offset, raw in _lines(path):
+        try:
+            line = _decode(raw, where)
+        except RecordingError:
+            if _is_cut(raw):
+                return records, (where, offset)
+            raise
+        if line is None:
+            continue
+        if not isinstance(line, dict):
+            raise RecordingError(f"{where}: each line must be a JSON object")
+        records.append(_parse_line(line, where))
+    return records, None
+
+
+def _cut_message(where: str, records: int) -> str:
+    return (
+        f"{where}: the last line is incomplete (cut off while it was written, by a "
+        f"crash or an interrupt) and is ignored; the {records} complete records "
+        "before it are used"
+    )
 
 
 def read_recording(
@@ -205,34 +287,30 @@ def read_recording(
 ) -> Recording:
     """Read one recording file (or several, concatenated in the order given).
 
+    A last line cut off mid-write (no newline, not valid JSON or UTF-8) is skipped
+    with a :class:`RecordingWarning` naming the file and line.
+
     Raises:
         FileNotFoundError: a file does not exist.
-        RecordingError: a line is not valid JSON, has a bad field, or an answer names a
-            prompt id that no prompt line defines.
+        RecordingError: a path is a directory, or a line (other than a cut last
+            line) is not UTF-8 JSON, has a bad field, or an answer names a prompt id
+            that no prompt line defines.
     """
     if isinstance(paths, str | os.PathLike):
         paths = [paths]
     prompts: dict[str, PromptRecord] = {}
     answers: list[AnswerRecord] = []
     for path in paths:
-        with open(path, encoding="utf-8") as handle:
-            for number, text in enumerate(handle, start=1):
-                if not text.strip():
-                    continue
-                where = f"{path}:{number}"
-                try:
-                    line = json.loads(text)
-                except json.JSONDecodeError as exc:
-                    raise RecordingError(
-                        f"{where}: not valid JSON ({exc.msg})"
-                    ) from None
-                if not isinstance(line, dict):
-                    raise RecordingError(f"{where}: each line must be a JSON object")
-                record = _parse_line(line, where)
-                if isinstance(record, PromptRecord):
-                    prompts[record.prompt_id] = record
-                else:
-                    answers.append(record)
+        records, cut = _read_file(path)
+        if cut is not None:
+            warnings.warn(
+                _cut_message(cut[0], len(records)), RecordingWarning, stacklevel=2
+            )
+        for record in records:
+            if isinstance(record, PromptRecord):
+                prompts[record.prompt_id] = record
+            else:
+                answers.append(record)
     for record in answers:
         if record.prompt_id not in prompts:
             raise RecordingError(
@@ -246,20 +324,60 @@ class RecordingWriter:
 
     Lines are flushed as they are written, so an interrupted generation keeps every
     answer received so far. Appending to an existing file continues its call numbers and
-    does not repeat prompts already in it.
+    does not repeat prompts already in it; a last line that a crash cut off is removed
+    first (with a :class:`RecordingWarning`), so that no new line is glued onto it.
+
+    Raises:
+        ValueError: ``path`` is a directory.
+        RecordingError: appending to a file that is not a valid recording (the file
+            is left as it is).
     """
 
     def __init__(self, path: str | os.PathLike[str], *, append: bool = True) -> None:
         self.path = Path(path)
+        if self.path.is_dir():
+            raise ValueError(
+                f"recording path {str(self.path)!r} is a directory; give a file "
+                f"name such as {str(self.path / 'answers.jsonl')!r}"
+            )
         self._known: set[str] = set()
         self._next_call = 0
         if append and self.path.exists() and self.path.stat().st_size > 0:
-            existing = read_recording(self.path)
-            self._known = set(existing.prompts)
-            self._next_call = 1 + max((a.call for a in existing.answers), default=-1)
+            self._open_existing()
         elif not append and self.path.exists():
             self.path.unlink()
         self.path.parent.mkdir(parents=True, exist_ok=True)
+
+    def _open_existing(self) -> None:
+        """Check the file, note its prompts and calls, and end it on a full line."""
+        records, cut = _read_file(self.path)
+        for record in records:
+            if isinstance(record, PromptRecord):
+                self._known.add(record.prompt_id)
+            else:
+                self._next_call = max(self._next_call, record.call + 1)
+        unknown = {
+            r.prompt_id for r in records if isinstance(r, AnswerRecord)
+        } - self._known
+        if unknown:
+            raise RecordingError(
+                f"{self.path}: answers refer to unknown prompt_id {min(unknown)!r}"
+            )
+        with open(self.path, "rb+") as handle:
+            if cut is not None:
+                handle.truncate(cut[1])
+                warnings.warn(
+                    _cut_message(cut[0], len(records)).replace(
+                        "is ignored", "is removed before appending"
+                    ),
+                    RecordingWarning,
+                    stacklevel=3,
+                )
+            handle.seek(0, os.SEEK_END)
+            if handle.tell() > 0:
+                handle.seek(-1, os.SEEK_END)
+                if handle.read(1) != b"\n":
+                    handle.write(b"\n")
 
     def _write(self, line: Mapping[str, Any]) -> None:
         with open(self.path, "a", encoding="utf-8") as handle:

@@ -65,7 +65,8 @@ class ReplayBackend:
     ) -> tuple[tuple[str, ...], list[AnswerRecord], str]:
         if self.match == "prompt":
             pid = prompt_id(check_messages(messages))
-            return (pid,), self.recording.select(prompt=pid), f"prompt {pid}"
+            label = f" of task {task!r}, variant {variant!r}" if task else ""
+            return (pid,), self.recording.select(prompt=pid), f"prompt {pid}{label}"
         if task is None:
             raise ValueError("match='task' needs the task (and variant) of the request")
         pool = self.recording.select(task=task, variant=variant)
@@ -90,9 +91,14 @@ class ReplayBackend:
             raise ValueError(f"n must be a positive int, got {n!r}")
         key, pool, what = self._pool(messages, task, variant)
         if not pool:
+            hint = (
+                "replay with match='task' if it was recorded with another prompt"
+                if self.match == "prompt"
+                else "record some with 'innatecoder fm generate'"
+            )
             raise ReplayError(
-                f"the recording holds no answer for {what}; record one with "
-                "'innatecoder fm generate', or replay with match='task'"
+                f"the recording holds no answer for {what} (it has "
+                f"{self._contents()}); {hint}"
             )
         start = self._cursors.get(key, 0)
         if not self.cycle and start + n > len(pool):
@@ -103,6 +109,17 @@ class ReplayBackend:
         picked = [pool[(start + i) % len(pool)].answer for i in range(n)]
         self._cursors[key] = start + n
         return picked
+
+    def _contents(self) -> str:
+        """What the recording holds, as ``answers for Task/variant (count), ...``."""
+        counts: dict[str, int] = {}
+        for record in self.recording.answers:
+            label = f"{record.task}/{record.variant}"
+            counts[label] = counts.get(label, 0) + 1
+        if not counts:
+            return "no answers at all"
+        items = ", ".join(f"{label} ({count})" for label, count in counts.items())
+        return f"answers for {items}"
 
     def answers(
         self, *, task: str | None = None, variant: str | None = None
