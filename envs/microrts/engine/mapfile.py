@@ -16,8 +16,12 @@ A map file looks like::
 
 The terrain is ``width * height`` characters ``0``/``1`` in row-major order, or the
 run-length form of the Java engine (``A``/``B`` for free/wall, each followed by an
-optional repeat count). Parsing is safe: documents with a DOCTYPE or entity declaration
-are rejected before they reach the XML parser, so no entity is ever expanded.
+optional repeat count). Parsing is safe: the XML parser itself refuses a DOCTYPE (the
+only place an entity can be declared) as soon as it meets one, whatever the document's
+encoding, so no entity is ever expanded. Sizes are checked before anything is built:
+a map has at most :data:`MAX_MAP_CELLS` cells and a run-length terrain is refused as soon
+as its counts pass ``width * height``. Numbers must fit the Java engine's fields (``int``,
+``long`` for unit IDs), so a map Java cannot load is refused here too.
 """
 
 from __future__ import annotations
@@ -28,9 +32,13 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import MapFormatError
+from .errors import MapFormatError, MicroRTSError
 
 __all__ = [
+    "MAX_MAP_CELLS",
+    "JAVA_INT_MAX",
+    "JAVA_LONG_MAX",
+    "java_int",
     "GameMap",
     "UnitSpec",
     "parse_map_xml",
@@ -44,7 +52,14 @@ __all__ = [
 ROOT_TAG = "rts.PhysicalGameState"
 PLAYER_TAG = "rts.Player"
 UNIT_TAG = "rts.units.Unit"
-_FORBIDDEN = re.compile(rb"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
+#: Largest ``width * height`` accepted (1024x1024; MicroRTS maps go up to 64x64). The Java
+#: engine has no bound short of its int arrays; this one keeps a tiny file from asking
+#: for gigabytes.
+MAX_MAP_CELLS = 1 << 20
+JAVA_INT_MAX = 2**31 - 1
+JAVA_LONG_MAX = 2**63 - 1
+_JAVA_INTEGER = re.compile(r"[+-]?[0-9]+")
+_COUNT = re.compile(r"([AB])([0-9]*)|(.)")
 
 
 @dataclass(frozen=True)
@@ -102,42 +117,116 @@ class GameMap:
         return "\n".join("".join(r) for r in rows)
 
 
+class _DeclarationRefused(Exception):
+    """Raised from inside the parser when it meets a DOCTYPE."""
+
+
+class _NoDoctypeBuilder(ET.TreeBuilder):
+    """A tree builder that stops the parse at the start of any DOCTYPE.
+
+    Expat reports the DOCTYPE (through ``doctype``) before it reads the internal subset,
+    so no entity declaration is ever processed, in any encoding expat decodes.
+    """
+
+    def doctype(self, name: str, pubid: str | None, system: str | None) -> None:
+        raise _DeclarationRefused(name)
+
+
 def safe_fromstring(data: bytes | str, what: str = "document") -> ET.Element:
-    """Parse XML after refusing any DOCTYPE or entity declaration.
+    """Parse XML, refusing any DOCTYPE (and so any entity declaration).
 
     Raises:
         MapFormatError: The text declares a DOCTYPE/entity or is not well-formed XML.
     """
     raw = data.encode("utf-8") if isinstance(data, str) else data
-    if _FORBIDDEN.search(raw):
-        raise MapFormatError(f"{what}: DOCTYPE and entity declarations are not allowed")
+    parser = ET.XMLParser(target=_NoDoctypeBuilder())
     try:
-        return ET.fromstring(raw)
+        parser.feed(raw)
+        return parser.close()
+    except _DeclarationRefused:
+        raise MapFormatError(
+            f"{what}: DOCTYPE and entity declarations are not allowed"
+        ) from None
     except ET.ParseError as exc:
         raise MapFormatError(f"{what}: not well-formed XML ({exc})") from None
+    except (ValueError, LookupError) as exc:  # e.g. an encoding expat cannot decode
+        raise MapFormatError(f"{what}: cannot be parsed as XML ({exc})") from None
+
+
+def java_int(
+    text: str,
+    name: str,
+    what: str,
+    *,
+    long: bool = False,
+    error: type[MicroRTSError] = MapFormatError,
+) -> int:
+    """Read ``text`` as Java's ``Integer.parseInt`` (``Long.parseLong``) would.
+
+    Surrounding spaces are allowed; Python-only forms (``1_000``, non-ASCII digits) are
+    not, and the digits are range-checked before any conversion.
+
+    Raises:
+        MapFormatError: (or ``error``) Not an integer, or outside the Java field's range;
+            the message names ``name``.
+    """
+    value = text.strip()
+    if not _JAVA_INTEGER.fullmatch(value):
+        raise error(f"{what}: attribute {name}={text!r} is not an integer")
+    top = JAVA_LONG_MAX if long else JAVA_INT_MAX
+    kind = "long" if long else "int"
+    # 20 digits pass any long: longer strings are out of range without converting
+    n = int(value) if len(value.lstrip("+-").lstrip("0")) <= 20 else top * 4
+    if not -top - 1 <= n <= top:
+        shown = value if len(value) <= 24 else value[:20] + f"... ({len(value)} chars)"
+        raise error(
+            f"{what}: attribute {name}={shown} is outside the Java {kind} range "
+            f"[{-top - 1}, {top}]"
+        )
+    return n
 
 
 def terrain_from_string(text: str, size: int, what: str = "map") -> tuple[int, ...]:
-    """Decode a terrain string (plain ``0``/``1`` or Java's run-length ``A``/``B`` form)."""
+    """Decode a terrain string (plain ``0``/``1`` or Java's run-length ``A``/``B`` form).
+
+    Run lengths are added up before any cell is made, so a count past ``size`` is
+    refused without building it.
+    """
     text = "".join(text.split())
     if "A" in text or "B" in text:
-        cells: list[int] = []
-        for m in re.finditer(r"([AB])(\d*)|(.)", text):
+        runs: list[tuple[int, int]] = []
+        total = 0
+        width = len(str(size))
+        for m in _COUNT.finditer(text):
             if m.group(3) is not None:
                 raise MapFormatError(
                     f"{what}: bad character {m.group(3)!r} in compressed terrain"
                 )
-            n = int(m.group(2)) if m.group(2) else 1
-            if n < 1:
+            digits = m.group(2).lstrip("0") if m.group(2) else "1"
+            if not digits:
                 raise MapFormatError(
                     f"{what}: bad repeat count {m.group(2)!r} in compressed terrain"
                 )
-            cells.extend([0 if m.group(1) == "A" else 1] * n)
+            n = int(digits) if len(digits) <= width else size + 1
+            total += n
+            if total > size:
+                raise MapFormatError(
+                    f"{what}: compressed terrain expands to more than "
+                    f"width*height = {size} cells"
+                )
+            runs.append((0 if m.group(1) == "A" else 1, n))
+        cells: list[int] = []
+        for value, n in runs:
+            cells.extend([value] * n)
     else:
         bad = set(text) - {"0", "1"}
         if bad:
             raise MapFormatError(
                 f"{what}: terrain may only hold 0 and 1, found {sorted(bad)!r}"
+            )
+        if len(text) != size:
+            raise MapFormatError(
+                f"{what}: terrain has {len(text)} cells, expected width*height = {size}"
             )
         cells = [int(c) for c in text]
     if len(cells) != size:
@@ -163,16 +252,11 @@ def compress_terrain(terrain: tuple[int, ...] | list[int]) -> str:
     return "".join(out)
 
 
-def _int_attr(elem: ET.Element, name: str, what: str) -> int:
+def _int_attr(elem: ET.Element, name: str, what: str, long: bool = False) -> int:
     value = elem.get(name)
     if value is None:
         raise MapFormatError(f"{what}: <{elem.tag}> lacks the {name!r} attribute")
-    try:
-        return int(value.strip())
-    except ValueError:
-        raise MapFormatError(
-            f"{what}: <{elem.tag}> attribute {name}={value!r} is not an integer"
-        ) from None
+    return java_int(value, name, f"{what}: <{elem.tag}>", long=long)
 
 
 def map_from_element(root: ET.Element, name: str = "", what: str = "map") -> GameMap:
@@ -185,6 +269,11 @@ def map_from_element(root: ET.Element, name: str = "", what: str = "map") -> Gam
     height = _int_attr(root, "height", what)
     if width < 1 or height < 1:
         raise MapFormatError(f"{what}: map size must be positive, got {width}x{height}")
+    if width * height > MAX_MAP_CELLS:
+        raise MapFormatError(
+            f"{what}: map size {width}x{height} has {width * height} cells; at most "
+            f"{MAX_MAP_CELLS} are supported"
+        )
     terrain_e = root.find("terrain")
     players_e = root.find("players")
     units_e = root.find("units")
@@ -213,7 +302,7 @@ def map_from_element(root: ET.Element, name: str = "", what: str = "map") -> Gam
             raise MapFormatError(f"{what}: a <{ue.tag}> lacks the 'type' attribute")
         spec = UnitSpec(
             type_name,
-            _int_attr(ue, "ID", what),
+            _int_attr(ue, "ID", what, long=True),
             _int_attr(ue, "player", what),
             _int_attr(ue, "x", what),
             _int_attr(ue, "y", what),

@@ -163,7 +163,7 @@ GOOD = load_map("basesWorkers8x8").to_xml()
     ("text", "message"),
     [
         ('<!DOCTYPE x [<!ENTITY a "b">]>' + GOOD, "DOCTYPE"),
-        ('<?xml version="1.0"?><!ENTITY a "b">' + GOOD, "DOCTYPE and entity"),
+        ('<?xml version="1.0"?><!ENTITY a "b">' + GOOD, "well-formed"),
         ("<rts.PhysicalGameState width='8'", "well-formed"),
         (GOOD.replace("rts.PhysicalGameState", "rts.Other"), "root element"),
         (GOOD.replace('width="8"', 'width="x"'), "not an integer"),
@@ -251,3 +251,109 @@ def test_shipped_maps_equal_official_files(name):
         official.banks,
         official.units,
     )
+
+
+ONE_CELL = (
+    '<rts.PhysicalGameState width="1" height="1"><terrain>{terrain}</terrain>'
+    '<players><rts.Player ID="0" resources="0"></rts.Player>'
+    '<rts.Player ID="1" resources="0"></rts.Player></players><units></units>'
+    "</rts.PhysicalGameState>"
+)
+
+
+@pytest.mark.parametrize(
+    ("terrain", "message"),
+    [
+        ("A99999999999999", "more than width\\*height = 1"),
+        ("A" + "9" * 5000, "more than width\\*height = 1"),
+        ("AA", "more than width\\*height = 1"),
+        ("A0001", None),
+    ],
+)
+def test_compressed_terrain_is_sized_before_expanding(terrain, message):
+    """A huge run count is refused before any cell is built (no MemoryError)."""
+    text = ONE_CELL.format(terrain=terrain)
+    assert len(text) < 6000
+    if message is None:
+        assert parse_map_xml(text).terrain == (0,)
+    else:
+        with pytest.raises(MapFormatError, match=message):
+            parse_map_xml(text)
+
+
+def test_map_size_is_capped_before_expanding():
+    """A map whose width*height is beyond MAX_MAP_CELLS is refused from its attributes."""
+    text = ONE_CELL.format(terrain="A").replace(
+        'width="1" height="1"', 'width="46340" height="46340"'
+    )
+    with pytest.raises(MapFormatError, match="46340x46340.*at most"):
+        parse_map_xml(text)
+
+
+@pytest.mark.parametrize(
+    ("encoding", "declared", "message"),
+    [
+        ("utf-16", "UTF-16", "DOCTYPE"),
+        ("utf-16-be", "UTF-16", "DOCTYPE"),
+        ("utf-16-le", "UTF-16", "DOCTYPE"),
+        ("utf-8-sig", "UTF-8", "DOCTYPE"),
+        ("latin-1", "ISO-8859-1", "DOCTYPE"),
+        ("utf-32", "UTF-32", "well-formed"),
+    ],
+)
+def test_declarations_are_refused_in_any_encoding(encoding, declared, message):
+    """An internal entity in a UTF-16 (or other) map is refused, never expanded."""
+    text = GOOD.replace(
+        "<rts.PhysicalGameState",
+        '<!DOCTYPE m [<!ENTITY big "8">]><rts.PhysicalGameState',
+        1,
+    ).replace('width="8"', 'width="&big;"')
+    data = (f'<?xml version="1.0" encoding="{declared}"?>' + text).encode(encoding)
+    with pytest.raises(MapFormatError, match=message):
+        parse_map_xml(data)
+
+
+def test_utf16_map_without_declarations_loads():
+    """A plain map saved as UTF-16 (with its BOM) reads like the UTF-8 file."""
+    data = ('<?xml version="1.0" encoding="UTF-16"?>\n' + GOOD).encode("utf-16")
+    assert parse_map_xml(data) == parse_map_xml(GOOD)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "name"),
+    [
+        (' hitpoints="10"', f' hitpoints="{10**30}"', "hitpoints"),
+        (' hitpoints="10"', f' hitpoints="{2**31}"', "hitpoints"),
+        (
+            'resources="0" hitpoints',
+            f'resources="{-(2**31) - 1}" hitpoints',
+            "resources",
+        ),
+        ('x="7" y="7"', 'x="7" y="99999999999"', "y"),
+        ('ID="5"', f'ID="{2**63}"', "ID"),
+        ('ID="1" resources="5"', f'ID="1" resources="{2**40}"', "resources"),
+        ('width="8"', f'width="{2**32}"', "width"),
+        (' hitpoints="10"', f' hitpoints="{"9" * 5000}"', "hitpoints"),
+    ],
+)
+def test_numbers_beyond_java_fields_are_refused(old, new, name):
+    """Values outside the Java int (long for IDs) fields raise MapFormatError naming them."""
+    assert old in GOOD
+    with pytest.raises(MapFormatError, match=f"{name}=.*outside"):
+        parse_map_xml(GOOD.replace(old, new, 1))
+
+
+def test_numbers_at_java_limits_are_accepted():
+    """The largest Java int hit points and long ID still load and reset."""
+    text = GOOD.replace(' hitpoints="10"', f' hitpoints="{2**31 - 1}"', 1).replace(
+        'ID="5"', f'ID="{2**63 - 1}"', 1
+    )
+    gs = GameState.from_map(parse_map_xml(text))
+    assert max(u.hp for u in gs.units) == 2**31 - 1
+
+
+@pytest.mark.parametrize("value", ["1_0", "+-1", "0x10", "１"])
+def test_integers_are_java_integers(value):
+    """Python-only integer spellings (underscores, other digits) are refused."""
+    with pytest.raises(MapFormatError, match="not an integer"):
+        parse_map_xml(GOOD.replace(' hitpoints="10"', f' hitpoints="{value}"', 1))
