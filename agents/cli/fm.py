@@ -15,19 +15,83 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
+import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 __all__ = ["add_parser"]
 
 
+def _int_at_least(low: int) -> Callable[[str], int]:
+    """An argparse type: an integer no smaller than ``low``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected an integer, got {text!r}"
+            ) from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be at least {low}, got {value}")
+        return value
+
+    parse.__name__ = "int"
+    return parse
+
+
+def _seconds(text: str) -> float:
+    """An argparse type: a positive, finite number of seconds."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not 0 < value < math.inf:
+        raise argparse.ArgumentTypeError(
+            f"must be a positive, finite number of seconds, got {text!r}"
+        )
+    return value
+
+
+@contextmanager
+def _report_warnings(command: str) -> Iterator[None]:
+    """Print recording warnings as one plain stderr line each, not a source dump."""
+    from innatecoder.agents.foundation import RecordingWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RecordingWarning)
+        try:
+            yield
+        finally:
+            for warning in caught:
+                if issubclass(warning.category, RecordingWarning):
+                    print(
+                        f"innatecoder fm {command}: warning: {warning.message}",
+                        file=sys.stderr,
+                    )
+                else:
+                    warnings.showwarning(
+                        warning.message,
+                        warning.category,
+                        warning.filename,
+                        warning.lineno,
+                    )
+
+
 def _tasks(values: list[str] | None) -> list[str]:
+    """The tasks named (``all``: the ten), each once, in the order first given."""
     from innatecoder.agents.foundation.prompts import TASKS, check_task
 
-    names = values or []
-    if "all" in names:
-        return list(TASKS)
-    return [check_task(name) for name in names]
+    names: list[str] = []
+    for name in values or []:
+        for task in TASKS if name == "all" else [check_task(name)]:
+            if task not in names:
+                names.append(task)
+    return names
 
 
 def _generate(args: argparse.Namespace) -> int:
@@ -40,7 +104,8 @@ def _generate(args: argparse.Namespace) -> int:
 
     try:
         tasks = _tasks(args.task)
-        writer = RecordingWriter(args.out, append=not args.overwrite)
+        with _report_warnings("generate"):
+            writer = RecordingWriter(args.out, append=not args.overwrite)
         backend = OpenAICompatibleBackend(
             args.model,
             base_url=args.base_url,
@@ -53,7 +118,7 @@ def _generate(args: argparse.Namespace) -> int:
             max_n_per_call=args.max_n_per_call,
             record_to=writer,
         )
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OSError) as exc:
         print(f"innatecoder fm generate: {exc}", file=sys.stderr)
         return 2
     for task in tasks:
@@ -62,6 +127,13 @@ def _generate(args: argparse.Namespace) -> int:
         except BackendError as exc:
             print(f"innatecoder fm generate: {task}: {exc}", file=sys.stderr)
             return 1
+        except KeyboardInterrupt:
+            print(
+                f"innatecoder fm generate: {task}: interrupted; the answers received "
+                f"so far are in {args.out} (run again to append more)",
+                file=sys.stderr,
+            )
+            return 130
         print(
             f"{task} ({args.variant}): {len(answers)} answers recorded in {args.out}"
             f"{_parse_summary(answers)}"
@@ -84,16 +156,31 @@ def _load_recording(args: argparse.Namespace, command: str) -> Any:
     from innatecoder.agents.foundation import load_corpus_recording, read_recording
 
     try:
-        if args.corpus:
+        if args.corpus and args.file:
+            print(
+                f"innatecoder fm {command}: give a FILE or --corpus TASK, not both",
+                file=sys.stderr,
+            )
+        elif args.corpus:
             return load_corpus_recording(_tasks(args.corpus))
-        if args.file:
-            return read_recording(args.file)
-        print(
-            f"innatecoder fm {command}: give a FILE or --corpus TASK", file=sys.stderr
-        )
+        elif args.file:
+            with _report_warnings(command):
+                return read_recording(args.file)
+        else:
+            print(
+                f"innatecoder fm {command}: give a FILE or --corpus TASK",
+                file=sys.stderr,
+            )
     except (OSError, ValueError) as exc:
         print(f"innatecoder fm {command}: {exc}", file=sys.stderr)
     return None
+
+
+def _same_file(a: str, b: str) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
 
 
 def _show(args: argparse.Namespace) -> int:
@@ -123,6 +210,20 @@ def _show(args: argparse.Namespace) -> int:
 def _export(args: argparse.Namespace) -> int:
     from innatecoder.dsl.karel import load_programs, to_brace
 
+    if args.out and os.path.isdir(args.out):
+        print(
+            f"innatecoder fm export: --out {args.out!r} is a directory; give a file "
+            "name such as options.txt",
+            file=sys.stderr,
+        )
+        return 2
+    if args.out and args.file and _same_file(args.out, args.file):
+        print(
+            f"innatecoder fm export: --out {args.out!r} is the recording being read; "
+            "writing there would replace it",
+            file=sys.stderr,
+        )
+        return 2
     recording = _load_recording(args, "export")
     if recording is None:
         return 2
@@ -141,8 +242,12 @@ def _export(args: argparse.Namespace) -> int:
             print(f"  rejected: {reason}", file=sys.stderr)
     text = "".join(f"{line}\n" for line in lines)
     if args.out:
-        with open(args.out, "w", encoding="utf-8") as handle:
-            handle.write(text)
+        try:
+            with open(args.out, "w", encoding="utf-8") as handle:
+                handle.write(text)
+        except OSError as exc:
+            print(f"innatecoder fm export: cannot write --out: {exc}", file=sys.stderr)
+            return 2
     else:
         sys.stdout.write(text)
     return 0
@@ -186,12 +291,14 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         required=True,
         help="Karel task (repeat for several; 'all' for the ten paper tasks)",
     )
-    gen.add_argument("--n", type=int, default=100, help="answers per task (100)")
+    gen.add_argument(
+        "--n", type=_int_at_least(1), default=100, help="answers per task (100)"
+    )
     gen.add_argument("--variant", choices=("more", "less"), default="more")
     gen.add_argument("--base-url", default=None, help="server URL ending in /v1")
     gen.add_argument("--model", required=True, help="model name on that server")
     gen.add_argument("--temperature", type=float, default=1.0)
-    gen.add_argument("--max-tokens", type=int, default=None)
+    gen.add_argument("--max-tokens", type=_int_at_least(1), default=None)
     gen.add_argument("--seed", type=int, default=None)
     gen.add_argument(
         "--api-key-env",
@@ -199,11 +306,16 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="environment variable with the API key (a dummy key is sent to local "
         "servers when it is unset; '' always sends the dummy)",
     )
-    gen.add_argument("--timeout", type=float, default=120.0, help="seconds per request")
-    gen.add_argument("--max-retries", type=int, default=5)
+    gen.add_argument(
+        "--timeout",
+        type=_seconds,
+        default=120.0,
+        help="seconds before one request is abandoned and retried (120)",
+    )
+    gen.add_argument("--max-retries", type=_int_at_least(0), default=5)
     gen.add_argument(
         "--max-n-per-call",
-        type=int,
+        type=_int_at_least(1),
         default=128,
         help="most answers asked for in one request (servers that ignore n get "
         "repeated requests anyway)",
@@ -223,7 +335,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--corpus", action="append", metavar="TASK", help="show the bundled corpus"
     )
     show.add_argument("--variant", choices=("more", "less"), default=None)
-    show.add_argument("--limit", type=int, default=None)
+    show.add_argument("--limit", type=_int_at_least(0), default=None)
     show.add_argument("--json", action="store_true", help="one JSON object per line")
     show.set_defaults(handler=_show)
 
@@ -242,7 +354,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     export.add_argument("--dedupe", action="store_true", help="drop repeated programs")
     export.add_argument(
         "--show-rejects",
-        type=int,
+        type=_int_at_least(0),
         default=0,
         metavar="K",
         help="print K reject reasons",

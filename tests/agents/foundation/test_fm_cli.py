@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+import pytest
+
 from innatecoder.agents.cli import fm
 from innatecoder.agents.foundation import (
     ReplayBackend,
@@ -131,3 +133,143 @@ def test_fm_generate_reports_how_many_answers_parse(chat_server, tmp_path, capsy
     argv += ["--base-url", chat_server.base_url, "--out", str(tmp_path / "g.jsonl")]
     assert run_cli(argv) == 0
     assert "(1 programs parse, 1 rejected)" in capsys.readouterr().out
+
+
+def generate_argv(server, out, *extra):
+    return ["generate", "--task", "Seeder", "--n", "2", "--model", "m",
+            "--base-url", server.base_url, "--out", str(out), *extra]  # fmt: skip
+
+
+def cut_recording(path):
+    """Write a 3-answer recording, then cut it inside its last line."""
+    from innatecoder.agents.foundation import RecordingWriter
+
+    writer = RecordingWriter(path)
+    for answer in ("<program>run { move }</program>", "run { turnLeft }", "x"):
+        writer.write_call(
+            build_prompt("Seeder"), [answer], params={}, task="Seeder", variant="more"
+        )
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) - 15])
+    return path
+
+
+@pytest.mark.parametrize(
+    "flag, value",
+    [
+        ("--n", "0"),
+        ("--n", "-3"),
+        ("--n", "two"),
+        ("--max-n-per-call", "0"),
+        ("--max-retries", "-1"),
+        ("--max-tokens", "0"),
+        ("--timeout", "0"),
+        ("--timeout", "nan"),
+        ("--timeout", "inf"),
+    ],
+)
+def test_fm_generate_rejects_bad_numbers_as_usage_errors(tmp_path, capsys, flag, value):
+    """A zero, negative, non-numeric or unbounded number is an argparse error."""
+    argv = ["generate", "--task", "Seeder", "--model", "m", "--out"]
+    argv += [str(tmp_path / "x.jsonl"), "--base-url", "http://127.0.0.1:9/v1"]
+    with pytest.raises(SystemExit) as info:
+        run_cli([*argv, flag, value])
+    assert info.value.code == 2
+    assert f"argument {flag}" in capsys.readouterr().err
+    assert not (tmp_path / "x.jsonl").exists()
+
+
+@pytest.mark.parametrize(
+    "argv", [["show", "--limit", "-1"], ["export", "--show-rejects", "-2"]]
+)
+def test_fm_show_and_export_reject_negative_counts(argv, capsys):
+    """A negative --limit or --show-rejects is refused (it used to drop answers)."""
+    with pytest.raises(SystemExit):
+        run_cli([*argv, "--corpus", "Seeder"])
+    assert "must be at least 0" in capsys.readouterr().err
+
+
+def test_fm_generate_out_directory_is_a_usage_error(chat_server, tmp_path, capsys):
+    """--out naming a directory gives status 2 and says so; nothing is sent."""
+    assert run_cli(generate_argv(chat_server, tmp_path)) == 2
+    assert run_cli(generate_argv(chat_server, tmp_path, "--overwrite")) == 2
+    assert "is a directory" in capsys.readouterr().err
+    assert chat_server.requests == [] and tmp_path.is_dir()
+
+
+def test_fm_export_out_directory_is_a_usage_error(tmp_path, capsys):
+    """fm export --out DIR gives status 2 and a message, not a traceback."""
+    assert run_cli(["export", "--corpus", "Seeder", "--out", str(tmp_path)]) == 2
+    assert "is a directory" in capsys.readouterr().err
+
+
+def test_fm_export_refuses_to_overwrite_the_recording_it_reads(tmp_path, capsys):
+    """fm export REC --out REC is refused and the recording keeps its answers."""
+    rec = cut_recording(tmp_path / "r.jsonl")
+    before = rec.read_bytes()
+    assert run_cli(["export", str(rec), "--out", str(rec)]) == 2
+    assert "would replace it" in capsys.readouterr().err
+    assert rec.read_bytes() == before
+
+
+def test_fm_show_and_export_read_a_recording_with_a_cut_last_line(tmp_path, capsys):
+    """The complete answers are shown and exported; a warning names file and line."""
+    rec = cut_recording(tmp_path / "r.jsonl")
+    assert run_cli(["show", str(rec), "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert len(out.splitlines()) == 2
+    assert f"warning: {rec}:4: the last line is incomplete" in err
+    assert run_cli(["export", str(rec), "--out", str(tmp_path / "o.txt")]) == 0
+    assert f"{rec}:4" in capsys.readouterr().err
+    assert len((tmp_path / "o.txt").read_text().splitlines()) == 2
+
+
+def test_fm_generate_appends_cleanly_after_a_cut_last_line(
+    chat_server, tmp_path, capsys
+):
+    """fm generate onto a cut recording drops the cut line and appends whole lines."""
+    rec = cut_recording(tmp_path / "r.jsonl")
+    assert run_cli(generate_argv(chat_server, rec)) == 0
+    assert f"{rec}:4" in capsys.readouterr().err
+    answers = read_recording(rec).answers
+    assert len(answers) == 4 and [a.call for a in answers] == [0, 1, 2, 2]
+
+
+def test_fm_generate_records_what_it_reports_when_a_server_sends_too_many(
+    chat_server, tmp_path, capsys
+):
+    """A server returning 5 choices for --n 2: the CLI says 2 and records 2."""
+    chat_server.script = [("count", 5)]
+    out = tmp_path / "g.jsonl"
+    assert run_cli(generate_argv(chat_server, out)) == 0
+    assert "Seeder (more): 2 answers recorded" in capsys.readouterr().out
+    (first, second) = read_recording(out).answers
+    assert first.params["returned"] == 5
+
+
+def test_fm_generate_reports_a_server_answering_html(chat_server, tmp_path, capsys):
+    """A server that answers 200 with an HTML page fails with status 1 and why."""
+    chat_server.script = [("raw", b"<html>login</html>", "text/html")]
+    out = tmp_path / "g.jsonl"
+    assert run_cli(generate_argv(chat_server, out, "--max-retries", "0")) == 1
+    err = capsys.readouterr().err
+    assert "not valid JSON" in err and "text/html" in err and "Traceback" not in err
+
+
+def test_fm_generate_asks_for_each_task_once(chat_server, tmp_path):
+    """Repeated --task names (or 'all' beside a task) are asked for once each."""
+    from innatecoder.agents.foundation import TASKS
+
+    argv = ["generate", "--task", "Seeder", "--task", "all", "--task", "Seeder"]
+    argv += ["--n", "1", "--model", "m", "--base-url", chat_server.base_url]
+    assert run_cli([*argv, "--out", str(tmp_path / "g.jsonl")]) == 0
+    asked = [r["messages"] for r in chat_server.requests]
+    order = ["Seeder", *(t for t in TASKS if t != "Seeder")]
+    assert asked == [build_prompt(t) for t in order]
+
+
+def test_fm_show_refuses_a_file_and_corpus_together(tmp_path, capsys):
+    """Naming a FILE and --corpus at once is a usage error, not a silent choice."""
+    rec = cut_recording(tmp_path / "r.jsonl")
+    assert run_cli(["show", str(rec), "--corpus", "Seeder"]) == 2
+    assert "not both" in capsys.readouterr().err
