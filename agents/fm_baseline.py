@@ -29,7 +29,8 @@ class FoundationModelBaseline(ProgramSearchAgent):
     The answers are parsed (rejects counted in ``option_report``), duplicates dropped,
     and the distinct programs evaluated in an order shuffled by the run's seed until the
     budget is spent, every program was evaluated, or one reaches ``target_return``.
-    With a budget that covers them all, every seed gives the same final return.
+    With a budget that covers them all, every seed gives the same final return. If no
+    answer parses, ``learn`` raises ``ValueError`` (an empty set would score 0.0).
 
     Args:
         programs: The model's answers (raw text, either syntax). ``None``: the bundled
@@ -64,6 +65,14 @@ class FoundationModelBaseline(ProgramSearchAgent):
             texts = load_corpus(task, self.corpus_variant)
             source = f"corpus:{task}/{self.corpus_variant}"
         programs, report = load_model_programs(self.language, texts, source)
+        if (
+            not programs
+        ):  # an empty candidate list would score 0.0, looking like a result
+            why = "; ".join(f"{r} (x{n})" for r, n in report.reject_reasons[:3])
+            raise ValueError(
+                f"FM has nothing to evaluate: none of the {report.answers} programs "
+                f"({source}) parses" + (f": {why}" if why else "")
+            )
         order = gen.permutation(len(programs)) if programs else []
         self._candidates = [programs[i] for i in order]
         self.option_report = report

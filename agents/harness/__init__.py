@@ -19,6 +19,7 @@ from innatecoder.agents.harness.report import (
 from innatecoder.agents.harness.runs import RunSpec, RunSummary, execute_run
 from innatecoder.agents.harness.sweep import (
     SweepError,
+    SweepInterrupted,
     SweepResult,
     plan_runs,
     run_sweep,
@@ -30,6 +31,7 @@ __all__ = [
     "RunSpec",
     "RunSummary",
     "SweepError",
+    "SweepInterrupted",
     "SweepResult",
     "build_agent",
     "execute_run",

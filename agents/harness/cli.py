@@ -28,21 +28,57 @@ __all__ = [
 _USES_PROGRAMS = {"ic", "fm"}
 
 
+def _first(reasons: Sequence[str], count: int = 3, width: int = 100) -> str:
+    shown = [r if len(r) <= width else r[: width - 3] + "..." for r in reasons[:count]]
+    more = len(reasons) - len(shown)
+    return "; ".join(shown) + (f"; ... and {more} more" if more > 0 else "")
+
+
 def read_program_file(path: str | Path) -> list[str]:
     """Read one program per line; ``id,"program"`` lines give their second field.
 
-    Blank lines and ``#`` comments are skipped; the programs are returned as text,
-    unparsed (the agents parse them and count the rejects).
-    """
-    from innatecoder.dsl.karel import read_option_lines
+    Blank lines and ``#`` comments are skipped. Every program is parsed here so that a
+    file of garbage fails before any run: the count of rejected lines, with the first
+    few line numbers and reasons, goes to stderr. The texts of all entries are returned
+    (the agents parse them again and count the rejects in their option reports).
 
+    Raises:
+        ValueError: The path is missing or a folder, the file is binary or not UTF-8,
+            or it holds no program that parses (the message names the file).
+    """
+    from innatecoder.dsl.karel.loading import (
+        load_option_entries,
+        read_option_entries,
+        read_option_text,
+    )
+
+    name = str(path)
     file = Path(path)
-    if not file.is_file():
-        raise ValueError(f"options file {str(path)!r} does not exist")
-    programs = read_option_lines(file.read_text(encoding="utf-8").splitlines())
-    if not programs:
-        raise ValueError(f"options file {str(path)!r} holds no programs")
-    return programs
+    if file.is_dir():
+        raise ValueError(f"options file {name!r} is a folder, not a file")
+    if not file.exists():
+        raise ValueError(f"options file {name!r} does not exist")
+    try:
+        lines = read_option_text(file)
+    except OSError as exc:
+        raise ValueError(f"options file {name!r} can't be read: {exc}") from None
+    entries = read_option_entries(lines)
+    if not entries:
+        raise ValueError(f"options file {name!r} holds no programs")
+    result = load_option_entries(entries, dedupe=False)
+    if not result.programs:
+        raise ValueError(
+            f"options file {name!r}: none of its {len(entries)} programs parses "
+            f"({_first(result.reasons)})"
+        )
+    summary = (
+        f"options file {name}: {len(result.programs)} programs, "
+        f"{result.rejected} lines rejected"
+    )
+    if result.rejected:
+        summary += f" ({_first(result.reasons)})"
+    print(summary, file=sys.stderr)
+    return [entry.text for entry in entries]
 
 
 def _parse_value(text: str) -> Any:
@@ -193,7 +229,12 @@ def add_compare_parser(karel_subparsers: Any) -> argparse.ArgumentParser:
 def _compare(args: argparse.Namespace) -> int:
     from innatecoder.agents.harness.registry import build_agent
     from innatecoder.agents.harness.report import write_report
-    from innatecoder.agents.harness.sweep import SweepError, plan_runs, run_sweep
+    from innatecoder.agents.harness.sweep import (
+        SweepError,
+        SweepInterrupted,
+        plan_runs,
+        run_sweep,
+    )
 
     try:
         tasks = list(KAREL_TASKS) if args.tasks.strip() == "all" else _split(args.tasks)
@@ -217,13 +258,19 @@ def _compare(args: argparse.Namespace) -> int:
             progress=not args.no_progress,
         )
         table, plots = write_report(args.out, axes, tasks, [s.label for s in specs])
+    except SweepInterrupted as exc:
+        print(exc, file=sys.stderr)
+        return 130  # 128 + SIGINT, the shell's code for a Ctrl-C
     except SweepError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     except (ValueError, TypeError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    print(f"{len(result.ran)} runs done, {len(result.skipped)} already finished")
+    redone = f" ({len(result.redone)} redone: damaged files)" if result.redone else ""
+    print(
+        f"{len(result.ran)} runs done{redone}, {len(result.skipped)} already finished"
+    )
     print(table, end="")
     for path in plots:
         print(f"plot: {path}")
@@ -274,8 +321,9 @@ def _run(args: argparse.Namespace) -> int:
             print(summary.best_program or "")
             print(f"curve: {run.csv_path}")
             return 0
-        from innatecoder.agents.harness.sweep import karel_env_id
+        from innatecoder.agents.harness.sweep import check_env_id, karel_env_id
 
+        check_env_id(karel_env_id(args.task), args.task)
         agent = build_agent(spec)
         bar = tqdm(
             total=float(budget.amount), unit=budget.unit[:4], disable=args.no_progress

@@ -12,19 +12,23 @@ from __future__ import annotations
 import csv
 import json
 import math
+import textwrap
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from innatecoder.agents.harness.registry import AGENTS, KAREL_TASKS
-from innatecoder.agents.harness.runs import CSV_COLUMNS
+from innatecoder.agents.harness.runs import read_curve_csv, run_files_damage
 
 __all__ = [
+    "BAND_CAPTION",
     "Curve",
     "TableRow",
+    "curves_figure",
     "final_table",
     "load_curves",
     "plot_curves",
@@ -60,15 +64,9 @@ class Curve:
 
 
 def _read_csv(path: Path) -> tuple[dict[str, np.ndarray], np.ndarray]:
-    with path.open(newline="") as f:
-        reader = csv.DictReader(f)
-        if reader.fieldnames is None or not set(CSV_COLUMNS) <= set(reader.fieldnames):
-            raise ValueError(f"{path} is not a run CSV (columns {reader.fieldnames})")
-        rows = list(reader)
-    if not rows:
-        raise ValueError(f"{path} has no rows")
+    rows = read_curve_csv(path)
     x = {a: np.array([float(r[a]) for r in rows]) for a in X_AXES}
-    y = np.maximum.accumulate(np.array([float(r["best_return"]) for r in rows]))
+    y = np.maximum.accumulate(np.array([r["best_return"] for r in rows], dtype=float))
     return x, y
 
 
@@ -77,8 +75,12 @@ def load_curves(out_dir: str | Path) -> list[Curve]:
     root = Path(out_dir) / "runs"
     curves = []
     for path in sorted(root.glob("*/*/seed_*.csv")):
-        if path.name.endswith(".part.csv") or not path.with_suffix(".json").is_file():
+        meta = path.with_suffix(".json")
+        if path.name.endswith(".part.csv") or not meta.is_file():
             continue
+        damage = run_files_damage(path, meta)
+        if damage is not None:
+            raise ValueError(f"{damage}; rerun the sweep to redo that run")
         seed = int(path.stem.split("_", 1)[1])
         x, y = _read_csv(path)
         try:
@@ -170,6 +172,13 @@ def write_table(
     return text
 
 
+#: The plots' caption: what the lines and the shaded bands are.
+BAND_CAPTION = (
+    "Line: mean best return over seeds. Shaded band: 95% confidence interval of the "
+    "mean (1.96 standard errors, kept within the seeds' range)."
+)
+
+
 def plot_curves(
     curves: Sequence[Curve],
     path: str | Path,
@@ -178,7 +187,29 @@ def plot_curves(
     agents: Sequence[str] | None = None,
     points: int = 200,
 ) -> Path:
-    """Draw one panel per task, one line per agent (mean, shaded 95% CI); save a PNG."""
+    """Draw one panel per task, one line per agent (mean, shaded 95% CI); save a PNG.
+
+    The caption under the legend (``BAND_CAPTION``) says what the band is; the PNG's
+    ``Description`` field holds it too.
+    """
+    import matplotlib.pyplot as plt
+
+    fig = curves_figure(curves, x_axis, tasks, agents, points)
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=120, metadata={"Description": BAND_CAPTION})
+    plt.close(fig)
+    return out
+
+
+def curves_figure(
+    curves: Sequence[Curve],
+    x_axis: str = "evaluations",
+    tasks: Sequence[str] | None = None,
+    agents: Sequence[str] | None = None,
+    points: int = 200,
+) -> Any:
+    """The figure ``plot_curves`` saves (a matplotlib ``Figure``; close it when done)."""
     if x_axis not in X_AXES:
         raise ValueError(f"x axis must be one of {X_AXES}, got {x_axis!r}")
     if not curves:
@@ -242,14 +273,25 @@ def plot_curves(
         ax.grid(alpha=0.3)
     for k in range(len(task_order), nrows * ncols):
         axes[k // ncols][k % ncols].set_visible(False)
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=len(labels), frameon=False)
-    fig.tight_layout(rect=(0, 0.08 if nrows == 1 else 0.04, 1, 1))
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    legend: dict[str, Any] = {}  # every agent, whichever panel it first appears in
+    for ax in axes.flat:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            legend.setdefault(label, handle)
+    # Under the panels: the legend, then the caption, wrapped to the figure's width.
+    width, height = fig.get_size_inches()
+    caption = textwrap.fill(BAND_CAPTION, width=max(40, int(width * 17)))
+    caption_h = 0.14 * (caption.count("\n") + 1) + 0.05
+    fig.legend(
+        list(legend.values()),
+        list(legend),
+        loc="lower center",
+        bbox_to_anchor=(0.5, caption_h / height),
+        ncol=len(legend),
+        frameon=False,
+    )
+    fig.text(0.5, 0.02 / height, caption, ha="center", va="bottom", fontsize=7)
+    fig.tight_layout(rect=(0, (caption_h + 0.35) / height, 1, 1))
+    return fig
 
 
 def write_report(

@@ -3,15 +3,19 @@
 Files of a run, under ``DIR/runs/<task>/<agent>/``: ``seed_<s>.part.csv`` while it runs
 (one row per new best), renamed to ``seed_<s>.csv`` when it ends, then ``seed_<s>.json``
 (what was run and the final counters). A run counts as finished when both final files
-exist; a rerun skips it.
+exist and agree (every CSV row well formed, its last row the JSON's final record); a rerun
+skips it. A damaged pair (a CSV cut short, a JSON that does not parse) is reported and the
+run redone.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import math
 import os
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, TextIO
@@ -20,7 +24,15 @@ from innatecoder.agents.callbacks import BaseCallback, RunMonitor
 from innatecoder.agents.harness.registry import AgentSpec, build_agent
 from innatecoder.agents.types import Budget, LearningCurvePoint, RunInfo
 
-__all__ = ["CSV_COLUMNS", "CsvCurveWriter", "RunSpec", "RunSummary", "execute_run"]
+__all__ = [
+    "CSV_COLUMNS",
+    "CsvCurveWriter",
+    "RunSpec",
+    "RunSummary",
+    "execute_run",
+    "read_curve_csv",
+    "run_files_damage",
+]
 
 CSV_COLUMNS = (
     "evaluations",
@@ -30,6 +42,47 @@ CSV_COLUMNS = (
     "best_return",
     "best_program",
 )
+_INT_COLUMNS = ("evaluations", "episodes", "steps")
+_FLOAT_COLUMNS = ("seconds", "best_return")
+
+
+def read_curve_csv(path: Path) -> list[dict[str, Any]]:
+    """The rows of a run's CSV, typed; every row must be complete.
+
+    Raises:
+        ValueError: The file is not a run CSV or a row is damaged (a cut-off write);
+            the message names the file and the line.
+    """
+    try:
+        with path.open(newline="", encoding="utf-8") as f:
+            reader = csv.reader(f)
+            header = next(reader, None)
+            if header is None or tuple(header) != CSV_COLUMNS:
+                raise ValueError(f"{path} is not a run CSV (header {header})")
+            raw = [(reader.line_num, row) for row in reader]
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise ValueError(f"{path} is damaged: {exc}") from None
+    if not raw:
+        raise ValueError(f"{path} has no rows")
+    rows = []
+    for line, row in raw:
+        if len(row) != len(CSV_COLUMNS):
+            raise ValueError(
+                f"{path}, line {line}: {len(row)} fields where a row has "
+                f"{len(CSV_COLUMNS)} (cut off?)"
+            )
+        values: dict[str, Any] = dict(zip(CSV_COLUMNS, row, strict=True))
+        try:
+            for c in _INT_COLUMNS:
+                values[c] = int(values[c])
+            for c in _FLOAT_COLUMNS:
+                values[c] = float(values[c])
+        except ValueError as exc:
+            raise ValueError(f"{path}, line {line}: {exc}") from None
+        if rows and values["evaluations"] < rows[-1]["evaluations"]:
+            raise ValueError(f"{path}, line {line}: evaluations go down")
+        rows.append(values)
+    return rows
 
 
 @dataclass(frozen=True)
@@ -84,23 +137,69 @@ class RunSpec:
         }
 
     def finished(self) -> bool:
-        """Whether a finished run with the same settings is on disk.
+        """Whether a finished, undamaged run with the same settings is on disk.
 
         Raises:
             ValueError: A finished run with other settings is there.
         """
-        if not (self.csv_path.is_file() and self.meta_path.is_file()):
-            return False
+        return self.meta_path.is_file() and self.check_files() is None
+
+    def check_files(self) -> str | None:
+        """Why this run's final files can't be trusted (``None``: absent or sound).
+
+        See ``run_files_damage``; a CSV alone is an unfinished run, not damage.
+
+        Raises:
+            ValueError: The JSON holds a run with other settings.
+        """
+        if not self.meta_path.is_file():
+            return None
         try:
-            meta = json.loads(self.meta_path.read_text())
-        except (OSError, json.JSONDecodeError):
-            return False
-        if meta.get("settings") != self.describe():
+            settings = json.loads(self.meta_path.read_text(encoding="utf-8"))[
+                "settings"
+            ]
+        except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as exc:
+            return f"{self.meta_path} is damaged ({type(exc).__name__}: {exc})"
+        if settings != self.describe():
             raise ValueError(
                 f"{self.meta_path} holds a run with other settings "
-                f"({meta.get('settings')} vs {self.describe()}); use another output folder"
+                f"({settings} vs {self.describe()}); use another output folder"
             )
-        return True
+        return run_files_damage(self.csv_path, self.meta_path)
+
+
+def run_files_damage(csv_path: Path, meta_path: Path) -> str | None:
+    """What is wrong with a finished run's CSV and JSON (``None``: they agree).
+
+    Sound means: the JSON parses and holds a summary, every CSV row is well formed, and
+    the CSV's last row is the JSON's final record (same evaluations, best return and best
+    program). A cut-off write of either file fails one of these.
+    """
+    try:
+        summary = json.loads(meta_path.read_text(encoding="utf-8"))["summary"]
+        final = (
+            int(summary["evaluations"]),
+            float(summary["final_return"]),
+            summary["best_program"] or "",
+        )
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as exc:
+        return f"{meta_path} is damaged ({type(exc).__name__}: {exc})"
+    if not csv_path.is_file():
+        return f"{csv_path} is missing beside {meta_path.name}"
+    try:
+        last = read_curve_csv(csv_path)[-1]
+    except ValueError as exc:
+        return str(exc)
+    if not (
+        last["evaluations"] == final[0]
+        and _same_float(last["best_return"], final[1])
+        and last["best_program"] == final[2]
+    ):
+        return (
+            f"{csv_path} does not end with the final record of {meta_path.name} "
+            "(cut short?)"
+        )
+    return None
 
 
 @dataclass(frozen=True)
@@ -130,6 +229,10 @@ def _jsonable(value: Any) -> Any:
     return repr(value)
 
 
+def _same_float(a: float, b: float) -> bool:
+    return a == b or (math.isnan(a) and math.isnan(b))
+
+
 class CsvCurveWriter(BaseCallback):
     """Append a row per new best to a CSV file, flushed at once, plus a final row."""
 
@@ -144,7 +247,7 @@ class CsvCurveWriter(BaseCallback):
 
     def _open(self) -> None:
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file = self.path.open("w", newline="")
+        self._file = self.path.open("w", newline="", encoding="utf-8")
         self._writer = csv.writer(self._file)
         self._writer.writerow(CSV_COLUMNS)
         self._file.flush()
@@ -187,21 +290,57 @@ class CsvCurveWriter(BaseCallback):
             self._file = None
 
 
-def execute_run(spec: RunSpec) -> RunSummary:
+class _ProgressReporter(BaseCallback):
+    """Pass the budget spent so far to ``report``, at most every ``interval`` seconds."""
+
+    def __init__(
+        self, budget: Budget, report: Callable[[float], None], interval: float
+    ) -> None:
+        self.budget = budget
+        self.report = report
+        self.interval = interval
+        self._next = 0.0
+
+    def _on_evaluation(self, point: LearningCurvePoint) -> bool:
+        now = time.monotonic()
+        if now >= self._next:
+            self._next = now + self.interval
+            self.report(
+                self.budget.used(
+                    point.evaluations, point.episodes, point.steps, point.seconds
+                )
+            )
+        return True
+
+
+def execute_run(
+    spec: RunSpec,
+    progress: Callable[[float], None] | None = None,
+    progress_interval: float = 0.2,
+) -> RunSummary:
     """Run one (task, agent, seed) and write its files; used in workers and in-process.
 
     An agent that never calls its callback still gets a one-row curve: its returned policy
     is evaluated on the fixed initial states after ``learn``.
+
+    Args:
+        spec: The run.
+        progress: Called with the budget spent so far (in the budget's unit) as the run
+            goes, at most every ``progress_interval`` seconds; the sweep's bar uses it.
+        progress_interval: Seconds between two ``progress`` calls.
     """
     import innatecoder.envs  # noqa: F401  (registers the Karel ids in this process)
     from innatecoder.agents.evaluation import evaluate_policy
 
     agent = build_agent(spec.agent)
     writer = CsvCurveWriter(spec.part_path)
+    callback: list[BaseCallback] = [writer]
+    if progress is not None:
+        callback.append(_ProgressReporter(spec.budget, progress, progress_interval))
     t0 = time.perf_counter()
     try:
         policy = agent.learn(
-            spec.env_id, budget=spec.budget, seed=spec.seed, callback=writer
+            spec.env_id, budget=spec.budget, seed=spec.seed, callback=callback
         )
         if writer.latest is None:
             info = RunInfo(spec.agent.label, spec.env_id, spec.seed, spec.budget)

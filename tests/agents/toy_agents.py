@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 
 import numpy as np
 
@@ -94,3 +95,21 @@ class FailingAgent(OpenLoopSearch):
         if seed == 1:
             raise ValueError("broken on purpose")
         return super().learn(env_or_id, budget, seed, callback)
+
+
+class SlowAgent(OpenLoopSearch):
+    """Like OpenLoopSearch, but sleeps ``delay`` s per evaluation while ``flag`` exists."""
+
+    def __init__(self, flag: str, delay: float = 0.1, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.flag = flag
+        self.delay = delay
+
+    def learn(self, env_or_id, budget, seed=0, callback=None):
+        slow = os.path.exists(self.flag)
+
+        def wait(point):
+            if slow:
+                time.sleep(self.delay)
+
+        return super().learn(env_or_id, budget, seed, [callback, wait])
