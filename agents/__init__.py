@@ -12,8 +12,11 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from innatecoder.agents.base import Agent, Policy
+    from innatecoder.agents.cem import CEBS, CEM
     from innatecoder.agents.fm_baseline import FoundationModelBaseline
+    from innatecoder.agents.hprl_ppo import HPRLPPO
     from innatecoder.agents.innatecoder import InnateCoder, LISSOnline, LISSRandom
+    from innatecoder.agents.ppo import PPO
     from innatecoder.agents.shc import SHC
     from innatecoder.agents.types import Budget, LearningCurvePoint
 
@@ -28,16 +31,24 @@ _LAZY: dict[str, str] = {
     "LISSOnline": "innatecoder.agents.innatecoder",
     "LISSRandom": "innatecoder.agents.innatecoder",
     "FoundationModelBaseline": "innatecoder.agents.fm_baseline",
+    "CEM": "innatecoder.agents.cem",
+    "CEBS": "innatecoder.agents.cem",
+    "PPO": "innatecoder.agents.ppo",
+    "HPRLPPO": "innatecoder.agents.hprl_ppo",
 }
 
 __all__ = [
     "Agent",
     "Budget",
+    "CEBS",
+    "CEM",
     "FoundationModelBaseline",
+    "HPRLPPO",
     "InnateCoder",
     "LISSOnline",
     "LISSRandom",
     "LearningCurvePoint",
+    "PPO",
     "Policy",
     "SHC",
 ]

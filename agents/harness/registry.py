@@ -28,6 +28,10 @@ AGENTS: dict[str, str] = {
     "liss-o": "innatecoder.agents.innatecoder:LISSOnline",
     "liss-r": "innatecoder.agents.innatecoder:LISSRandom",
     "fm": "innatecoder.agents.fm_baseline:FoundationModelBaseline",
+    "cem": "innatecoder.agents.cem:CEM",
+    "cebs": "innatecoder.agents.cem:CEBS",
+    "ppo": "innatecoder.agents.ppo:PPO",
+    "hprl-ppo": "innatecoder.agents.hprl_ppo:HPRLPPO",
 }
 
 
