@@ -3,7 +3,9 @@
 An *evaluation* is the mean return of one policy over a fixed list of initial states
 (Karel: reset seeds 0..15, the reference's 16 task instances). ``ProgramEvaluator`` adds
 the search agents' bookkeeping: one env per run, a cache so a program text is evaluated
-once per run, and the budget and callback through a ``RunMonitor``.
+once per run, and the budget and callback through a ``RunMonitor``. Episodes are
+played by the DSL's :func:`~innatecoder.dsl.karel.evaluation.score`, the one loop
+that every evaluation path shares (programs through ``ProgramPolicy.run_episode``).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from innatecoder.agents.base import EnvOrId, Policy, env_id_of
 from innatecoder.agents.callbacks import RunMonitor
 from innatecoder.dsl.karel.evaluation import (
     EvaluationResult,
-    rollout,
+    score,
     skip_inert_wrappers,
 )
 
@@ -80,16 +82,7 @@ def evaluate_policy(
     ):
         raise TypeError(f"policy must have act() and reset(), got {policy!r}")
     env = make_env(env_or_id, make_kwargs)
-    seeds = normalise_seeds(seeds)
-    returns = []
-    steps = 0
-    for s in seeds:
-        episode = rollout(policy, env, s, max_steps)
-        returns.append(episode.total_return)
-        steps += episode.steps
-    return EvaluationResult(
-        sum(returns) / len(returns), tuple(returns), seeds, len(seeds), steps
-    )
+    return score(policy, env, normalise_seeds(seeds), max_steps)
 
 
 class ProgramEvaluator:
@@ -130,16 +123,15 @@ class ProgramEvaluator:
             self.cache_hits += 1
             return cached
         policy = self.policy_factory(program)
-        total = 0.0
-        steps = 0
-        for s in self.seeds:
-            episode = rollout(policy, self._rollout_env, s, DEFAULT_MAX_EPISODE_STEPS)
-            total += episode.total_return
-            steps += episode.steps
-        mean = total / len(self.seeds)
+        result = score(policy, self._rollout_env, self.seeds, DEFAULT_MAX_EPISODE_STEPS)
+        mean = result.mean_return
         self.cache[key] = mean
         self.monitor.report(
-            mean, len(self.seeds), steps, program=str(key), program_object=program
+            mean,
+            result.episodes,
+            result.steps,
+            program=str(key),
+            program_object=program,
         )
         return mean
 

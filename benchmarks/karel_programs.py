@@ -9,7 +9,10 @@ Workloads (evaluation = 16 episodes, seeds 0..15, 10,000-call budget, as in sear
 * ``env-only`` — the same episodes replayed as fixed action lists (reset + steps, no
   program), to show how much of the time is the env's.
 * mutations/s of the reference syntax mutation, on capped and uncapped programs;
-* a bare SHC loop (250 neighbours, first improvement, restart): evaluations/s.
+* a bare SHC loop (250 neighbours, first improvement, restart): evaluations/s;
+* ``one-off`` — 200 random programs and 30 corpus programs (the bundled hand-written
+  answers, a stand-in for model output) scored side by side with a fresh
+  ``evaluate(program, env_id)`` call each and with one ``Evaluator``: episodes/s.
 
 Reference figures (prog_policies, karel-reference §10, one core of the same kind of
 machine): mix 4,327 / 3,182 / 7,111 episodes/s on Seeder / Harvester / CleanHouse;
@@ -17,7 +20,7 @@ long programs 100k–160k actions/s (less with WHILE loops); SHC 40–80 evaluat
 Rates use CPU time (``time.process_time``), so other load on the machine does not
 skew them. Run:
 
-    python benchmarks/karel_programs.py [--programs 300] [--repeat 3]
+    python benchmarks/karel_programs.py [--programs 300] [--repeat 3] [--only one-off]
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ import innatecoder.envs  # noqa: F401  (registers the Karel ids)
 from innatecoder.dsl.karel import (
     Evaluator,
     ProgramPolicy,
+    evaluate,
+    load_programs,
     mutate,
     parse,
     sample_program,
@@ -40,6 +45,8 @@ from innatecoder.dsl.karel.evaluation import skip_inert_wrappers
 
 TASKS = ("Harvester", "Seeder", "CleanHouse")
 REFERENCE_MIX_EPISODES = {"Harvester": 3182, "Seeder": 4327, "CleanHouse": 7111}
+#: prog_policies on this benchmark's own 300-program mix, same machine (docs/karel-dsl.md).
+REFERENCE_SAME_MIX = {"Harvester": 10_300, "Seeder": 9_900, "CleanHouse": 12_300}
 
 LONG = [  # no WHILE: nested REPEATs and branches, 300-600 actions per episode
     "run { REPEAT R=19 { REPEAT R=19 { IFELSE (frontIsClear) { move } ELSE { turnLeft } "
@@ -144,6 +151,34 @@ def search_loop(task: str, evaluations: int, k: int = 250) -> dict:
     return {"evals/s": ev.evaluations / dt, "episodes/s": ev.episodes / dt}
 
 
+def one_off_mix(task: str, n_random: int = 200, n_corpus: int = 30) -> list:
+    """The ``one-off`` workload: random grammar programs plus the task's corpus programs."""
+    from innatecoder.agents.foundation.corpus import load_corpus
+
+    rng = random.Random(7)
+    programs = [sample_program(rng) for _ in range(n_random)]
+    corpus = load_programs(load_corpus(task), dedupe=True).programs
+    return programs + corpus[:n_corpus]
+
+
+def one_off(task: str, programs: list, repeat: int) -> dict:
+    """Episodes/s of ``evaluate(p, env_id)`` per program vs one ``Evaluator``."""
+    env_id = f"Karel-{task}-v0"
+    rates = {}
+    for label, score in (
+        ("evaluate", lambda p: evaluate(p, env_id)),
+        ("Evaluator", Evaluator(env_id)),
+    ):
+        best = None
+        for _ in range(repeat):
+            t = time.process_time()
+            episodes = sum(score(p).episodes for p in programs)
+            dt = time.process_time() - t
+            best = dt if best is None else min(best, dt)
+        rates[label] = episodes / best
+    return rates
+
+
 def row(label: str, stats: dict) -> str:
     """One formatted table row."""
     return f"  {label:<22}" + "  ".join(f"{k} {v:>11,.0f}" for k, v in stats.items())
@@ -160,7 +195,24 @@ def main() -> None:
     )
     parser.add_argument("--mutations", type=int, default=50_000)
     parser.add_argument("--search", type=int, default=3000, help="evaluations of SHC")
+    parser.add_argument(
+        "--only", choices=("one-off",), help="run just this part (default: all)"
+    )
     args = parser.parse_args()
+    print("one-off mix (200 random + 30 corpus programs), episodes/s:")
+    for task in TASKS:
+        rates = one_off(task, one_off_mix(task), args.repeat)
+        ref, same = REFERENCE_MIX_EPISODES[task], REFERENCE_SAME_MIX[task]
+        print(
+            f"  {task:<11}"
+            + "".join(
+                f"  {k} {v:>8,.0f} (x{v / ref:.1f} / x{v / same:.1f})"
+                for k, v in rates.items()
+            )
+        )
+    print("  (x: against the reference's random mix / its run on our 300-program mix)")
+    if args.only:
+        return
     rng = random.Random(2024)
     mix = [sample_program(rng) for _ in range(args.programs)]
     long_programs = [parse(t) for t in LONG]

@@ -4,19 +4,21 @@ An *evaluation* (DESIGN.md) is the mean return of a program over fixed initial s
 seeds 0..15 of the task unless the caller picks others; one episode per seed, the
 program run once, the episode over when the program stops or the env terminates.
 :class:`Evaluator` keeps one env for many programs (``gymnasium.make`` costs far more
-than an episode); :func:`evaluate` is the one-off form.
+than an episode); :func:`evaluate` is the one-off form, and keeps its env too.
+:func:`play_episode` is the one episode loop both use, and the search agents' too.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import threading
+from collections import OrderedDict
+from collections.abc import Hashable, Iterable
 from dataclasses import dataclass
 from typing import Any, Protocol
 
 import gymnasium
 
 from ..ast import Node
-from .compiler import StopProgram
 from .interpreter import MAX_CALLS
 from .parser import parse
 from .policy import ProgramPolicy
@@ -26,6 +28,8 @@ __all__ = [
     "Rollout",
     "EvaluationResult",
     "rollout",
+    "play_episode",
+    "score",
     "evaluate",
     "Evaluator",
     "skip_inert_wrappers",
@@ -141,58 +145,62 @@ def skip_inert_wrappers(env: gymnasium.Env, max_steps: int) -> gymnasium.Env:
     return inner
 
 
-def _program_rollout(
-    policy: ProgramPolicy, env: gymnasium.Env, seed: int
-) -> tuple[float, int]:
-    """:func:`rollout` for a ProgramPolicy, driving its generator directly.
+def _resets_by_task_seed(env: gymnasium.Env) -> bool:
+    """Whether ``env`` is a bare Karel env, which can skip reseeding on each reset.
 
-    Same episode as ``rollout`` (tested), minus the per-step ``act`` bookkeeping.
+    ``reset(options={"task_seed": s})`` gives the very episode of ``reset(seed=s)``
+    (same layout, same task RNG) without rebuilding the seeded ``np_random``, which
+    costs about as much as a short episode; ``np_random`` plays no part in a Karel
+    episode. Wrapped or other envs are reset with ``seed=s`` as usual.
     """
-    obs, _ = env.reset(seed=seed)
-    policy.reset()
-    action = policy.act(obs)
-    if action is None:
-        return 0.0, 0
-    step = env.step
-    total = 0.0
+    from innatecoder.envs.karel.env import KarelEnv
+
+    return isinstance(env, KarelEnv)
+
+
+def play_episode(
+    policy: Policy,
+    env: gymnasium.Env,
+    seed: int | None,
+    max_steps: int | None = None,
+    *,
+    by_task_seed: bool = False,
+) -> tuple[float, int]:
+    """Return and steps of one episode of ``policy`` from reset seed ``seed``.
+
+    The one episode loop of every evaluation (:class:`Evaluator`, :func:`evaluate`
+    and the agents' evaluators): a :class:`ProgramPolicy` plays through its
+    :meth:`~ProgramPolicy.run_episode`, any other policy through :func:`rollout`;
+    both give the same episode. ``by_task_seed`` resets a bare Karel env with
+    ``options={"task_seed": seed}`` (see :func:`_resets_by_task_seed`).
+    """
+    if isinstance(policy, ProgramPolicy) and (
+        max_steps is None or max_steps >= policy.max_calls
+    ):  # each step is a call: a program never outlives its call budget
+        if by_task_seed:
+            return policy.run_episode(env, options={"task_seed": seed})
+        return policy.run_episode(env, seed)
+    episode = rollout(policy, env, seed, max_steps)
+    return episode.total_return, episode.steps
+
+
+def score(
+    policy: Policy,
+    env: gymnasium.Env,
+    seeds: tuple[int, ...],
+    max_steps: int | None = None,
+) -> EvaluationResult:
+    """Evaluate ``policy``: one episode per seed, in ``env`` as given."""
+    by_task_seed = _resets_by_task_seed(env)
+    returns = []
     steps = 0
-    gen = policy._gen
-    rt = policy._rt
-    if policy._convert:
-        while action is not None:
-            obs, reward, terminated, truncated, _ = step(action)
-            total += reward
-            steps += 1
-            if terminated or truncated:
-                break
-            action = policy.act(obs)
-    elif rt is None:
-        send = gen.send
-        try:
-            while True:
-                obs, reward, terminated, truncated, _ = step(action)
-                total += reward
-                steps += 1
-                if terminated or truncated:
-                    break
-                action = send(obs)
-        except StopIteration:
-            policy._finish()
-    else:
-        resume = gen.__next__
-        try:
-            while True:
-                obs, reward, terminated, truncated, _ = step(action)
-                total += reward
-                steps += 1
-                if terminated or truncated:
-                    break
-                rt.obs = obs
-                rt.b = None
-                action = resume()
-        except (StopIteration, StopProgram):
-            policy._finish()
-    return float(total), steps
+    for seed in seeds:
+        total, n = play_episode(policy, env, seed, max_steps, by_task_seed=by_task_seed)
+        returns.append(total)
+        steps += n
+    return EvaluationResult(
+        sum(returns) / len(returns), tuple(returns), seeds, len(seeds), steps
+    )
 
 
 def _as_program(program: Node | str) -> Node:
@@ -258,26 +266,46 @@ class Evaluator:
     def __call__(self, program: Node | str) -> EvaluationResult:
         """Evaluate ``program`` (tree or text) once per seed."""
         policy = ProgramPolicy(_as_program(program), self.max_calls, self.backend)
-        returns = []
-        steps = 0
-        for seed in self.seeds:
-            total, n = _program_rollout(policy, self._step_env, seed)
-            returns.append(total)
-            steps += n
+        result = score(policy, self._step_env, self.seeds)
         self.evaluations += 1
-        self.episodes += len(self.seeds)
-        self.steps += steps
-        return EvaluationResult(
-            sum(returns) / len(returns),
-            tuple(returns),
-            self.seeds,
-            len(self.seeds),
-            steps,
-        )
+        self.episodes += result.episodes
+        self.steps += result.steps
+        return result
 
     def close(self) -> None:
         """Close the env."""
         self.env.close()
+
+
+#: Evaluators :func:`evaluate` keeps, per thread, most recently used first out last.
+_SHARED_EVALUATORS = 8
+
+
+class _SharedEvaluators(threading.local):
+    """One small LRU of :class:`Evaluator` per thread (an env is not thread-safe)."""
+
+    def __init__(self) -> None:
+        self.evaluators: OrderedDict[Hashable, Evaluator] = OrderedDict()
+
+    def get(
+        self, env_id: str, seeds: tuple[int, ...], make_kwargs: dict[str, Any]
+    ) -> Evaluator:
+        key = (env_id, seeds, tuple(sorted(make_kwargs.items())))
+        try:
+            hash(key)
+        except TypeError:  # unhashable make kwargs: no sharing
+            return Evaluator(env_id, seeds, **make_kwargs)
+        ev = self.evaluators.get(key)
+        if ev is None:
+            ev = self.evaluators[key] = Evaluator(env_id, seeds, **make_kwargs)
+            if len(self.evaluators) > _SHARED_EVALUATORS:
+                self.evaluators.popitem(last=False)[1].close()
+        else:
+            self.evaluators.move_to_end(key)
+        return ev
+
+
+_shared = _SharedEvaluators()
 
 
 def evaluate(
@@ -286,13 +314,20 @@ def evaluate(
     seeds: Iterable[int] = range(16),
     **make_kwargs: Any,
 ) -> EvaluationResult:
-    """Mean return of ``program`` over ``seeds`` in a fresh ``gymnasium.make(env_id)``.
+    """Mean return of ``program`` over ``seeds`` in ``gymnasium.make(env_id)``.
 
-    For many programs build one :class:`Evaluator` instead (it keeps the env).
+    The env made for an id is kept and reused by later calls with the same id, seeds
+    and ``make_kwargs`` (a few per thread): making an env and building each seed's
+    layout cost ten times a short evaluation, and every evaluation resets the env
+    per seed, so a kept env gives the same results as a fresh one. An env instance
+    is used as given. :class:`Evaluator` does the same for a run of many programs
+    and keeps running totals.
+
+    Example:
+        >>> import innatecoder.envs
+        >>> evaluate("run { REPEAT R=4 { putMarker move } }", "Karel-Seeder-v0").episodes
+        16
     """
-    ev = Evaluator(env_id, seeds, **make_kwargs)
-    try:
-        return ev(program)
-    finally:
-        if isinstance(env_id, str):
-            ev.close()
+    if isinstance(env_id, str):
+        return _shared.get(env_id, tuple(int(s) for s in seeds), make_kwargs)(program)
+    return Evaluator(env_id, seeds, **make_kwargs)(program)

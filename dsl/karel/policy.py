@@ -137,6 +137,67 @@ class ProgramPolicy:
             self._finish()
             return None
 
+    def run_episode(
+        self,
+        env: Any,
+        seed: int | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[float, int]:
+        """Play one whole episode from ``env.reset(seed=seed, options=options)``.
+
+        Returns the episode's return and its number of env steps. The episode is the
+        one ``reset()`` then ``act`` per step would give (tested against
+        :func:`~innatecoder.dsl.karel.evaluation.rollout`): it ends when the program
+        stops or the env terminates or truncates. It is faster because the loop feeds
+        observations to the compiled program directly, without ``act``'s per-step
+        checks; search spends most of its time in such short episodes.
+        """
+        obs, _ = env.reset(seed=seed, options=options)
+        self.reset()
+        action = self.act(obs)
+        if action is None:
+            return 0.0, 0
+        step = env.step
+        total = 0.0
+        steps = 0
+        gen = self._gen
+        rt = self._rt
+        if self._convert:  # odd dtypes: act() converts each observation
+            while action is not None:
+                obs, reward, terminated, truncated, _ = step(action)
+                total += reward
+                steps += 1
+                if terminated or truncated:
+                    break
+                action = self.act(obs)
+        elif rt is None:  # flat code or generated source: observations are sent
+            send = gen.send
+            try:
+                while True:
+                    obs, reward, terminated, truncated, _ = step(action)
+                    total += reward
+                    steps += 1
+                    if terminated or truncated:
+                        break
+                    action = send(obs)
+            except StopIteration:
+                self._finish()
+        else:  # closures read the observation from their runtime
+            resume = gen.__next__
+            try:
+                while True:
+                    obs, reward, terminated, truncated, _ = step(action)
+                    total += reward
+                    steps += 1
+                    if terminated or truncated:
+                        break
+                    rt.obs = obs
+                    rt.b = None
+                    action = resume()
+            except (StopIteration, StopProgram):
+                self._finish()
+        return float(total), steps
+
     def _finish(self) -> None:
         self._done = True
         self._gen = None

@@ -25,6 +25,7 @@ from innatecoder.dsl.karel import (
     sample_program,
     source_of,
 )
+from innatecoder.envs import KAREL_IDS
 
 SEEDS = st.integers(0, 2**32 - 1)
 
@@ -243,6 +244,49 @@ def test_evaluator_fast_path_equals_generic_rollout(backend):
     )
     fev = Evaluator(float_env, seeds=range(5), backend=backend)
     assert fev(programs[-1]).returns == ev(programs[-1]).returns
+
+
+@pytest.mark.parametrize("env_id", KAREL_IDS)
+@pytest.mark.parametrize("crashable", [True, False])
+def test_run_episode_equals_rollout_on_every_task(env_id, crashable):
+    """run_episode, by seed or by task_seed option, plays rollout()'s episode."""
+    from innatecoder.agents.cli.karel import DEMO_PROGRAMS
+
+    env = gymnasium.make(env_id, crashable=crashable)
+    bare = env.unwrapped
+    rng = random.Random(5)
+    programs = [sample_program(rng) for _ in range(12)]
+    programs.append(parse(DEMO_PROGRAMS[env.unwrapped.task_name]))
+    for program in programs:
+        for seed in (0, 3, 9):
+            want = rollout(ProgramPolicy(program), env, seed)
+            policy = ProgramPolicy(program)
+            got = (want.total_return, want.steps)
+            assert policy.run_episode(env, seed) == got, program
+            assert policy.run_episode(bare, options={"task_seed": seed}) == got
+            assert policy.done or want.terminated or want.truncated
+
+
+def test_evaluate_reuses_its_env_and_matches_a_fresh_one(monkeypatch):
+    """Repeated evaluate() calls make one env per (id, seeds, kwargs) and agree."""
+    made = []
+    real_make = gymnasium.make
+
+    def counting_make(*args, **kwargs):
+        made.append(args[0])
+        return real_make(*args, **kwargs)
+
+    monkeypatch.setattr(gymnasium, "make", counting_make)
+    rng = random.Random(3)
+    programs = [sample_program(rng) for _ in range(20)]
+    results = [evaluate(p, "Karel-Snake-v0", seeds=range(4)) for p in programs]
+    results += [evaluate(p, "Karel-Snake-v0", seeds=range(4)) for p in programs]
+    assert made.count("Karel-Snake-v0") <= 1
+    assert results[:20] == results[20:]
+    fresh = Evaluator(real_make("Karel-Snake-v0"), seeds=range(4))
+    assert results[:20] == [fresh(p) for p in programs]
+    evaluate(programs[0], "Karel-Snake-v0", seeds=range(4), crashable=False)
+    assert made.count("Karel-Snake-v0") <= 2  # other kwargs, other env
 
 
 def test_inert_wrappers_are_skipped_only_when_inert():
