@@ -11,6 +11,13 @@ cycle in which some order was given, and a last one with the final state.
 issues each entry's orders (P0's, then P1's, as the Java loop does), cycles up to the
 next entry and compares the whole physical state; it reports the first cycle at which
 this engine's state differs from the recorded one.
+
+Entry times are Java ``int`` values (``TraceEntry`` reads them with ``Integer.parseInt``),
+so a time past 2**31 - 1, like any other number a Java field cannot hold, is a
+:class:`TraceFormatError`. Between two entries nobody gives an order, so the replay jumps
+from one action completion to the next instead of stepping cycle by cycle, as Java's
+``Trace.getGameStateAtCycle`` does: same states, and the cost no longer grows with the
+gap (an entry at cycle 2**31 - 1 replays as fast as one at cycle 600).
 """
 
 from __future__ import annotations
@@ -24,7 +31,7 @@ from xml.etree.ElementTree import Element
 
 from .actions import UnitAction
 from .errors import MapFormatError, TraceFormatError
-from .mapfile import GameMap, map_from_element, map_lines, safe_fromstring
+from .mapfile import GameMap, java_int, map_from_element, map_lines, safe_fromstring
 from .state import GameState
 from .units import _BOOL_FIELDS, _INT_FIELDS, Unit, UnitType, UnitTypeTable
 
@@ -117,14 +124,24 @@ def _bool(value: str | None) -> bool:
 def utt_from_element(elem: Element, what: str = "trace") -> UnitTypeTable:
     """Build a :class:`UnitTypeTable` from an ``rts.units.UnitTypeTable`` element."""
     try:
-        policy = int(elem.get("moveConflictResolutionStrategy", "1"))
+        policy = java_int(
+            elem.get("moveConflictResolutionStrategy", "1"),
+            "moveConflictResolutionStrategy",
+            what,
+            error=TraceFormatError,
+        )
         type_elems = [e for e in elem if e.tag == "rts.units.UnitType"]
         types: list[UnitType] = []
         for i, te in enumerate(type_elems):
-            tid = int(te.get("ID", str(i)))
             name = te.get("name")
             if not name:
                 raise TraceFormatError(f"{what}: a unit type lacks its name")
+            tid = java_int(
+                te.get("ID", str(i)),
+                "ID",
+                f"{what}: unit type {name!r}",
+                error=TraceFormatError,
+            )
             if tid != i:
                 raise TraceFormatError(
                     f"{what}: unit type {name!r} has ID {tid}, expected {i}"
@@ -136,7 +153,12 @@ def utt_from_element(elem: Element, what: str = "trace") -> UnitTypeTable:
                     raise TraceFormatError(
                         f"{what}: unit type {name!r} lacks {_XML_NAMES[key]!r}"
                     )
-                fields[key] = int(raw)
+                fields[key] = java_int(
+                    raw,
+                    _XML_NAMES[key],
+                    f"{what}: unit type {name!r}",
+                    error=TraceFormatError,
+                )
             for key in _BOOL_FIELDS:
                 fields[key] = _bool(te.get(_XML_NAMES[key]))
             types.append(UnitType(tid, name, **fields))
@@ -161,13 +183,11 @@ def utt_from_element(elem: Element, what: str = "trace") -> UnitTypeTable:
 
 
 def _action_from_element(e: Element, utt: UnitTypeTable, what: str) -> UnitAction:
-    try:
-        kind = int(e.get("type", "0"))
-        param = int(e.get("parameter", "-1"))
-        x = int(e.get("x", "0"))
-        y = int(e.get("y", "0"))
-    except ValueError as exc:
-        raise TraceFormatError(f"{what}: bad UnitAction attribute ({exc})") from None
+    where = f"{what}: <UnitAction>"
+    kind, param, x, y = (
+        java_int(e.get(k, default), k, where, error=TraceFormatError)
+        for k, default in (("type", "0"), ("parameter", "-1"), ("x", "0"), ("y", "0"))
+    )
     tname = e.get("unitType")
     utype = None
     if tname is not None:
@@ -205,10 +225,12 @@ def parse_trace_xml(data: bytes | str, what: str = "trace") -> Trace:
     entries: list[TraceEntry] = []
     for k, ee in enumerate(entries_e):
         where = f"{what}, entry {k}"
-        try:
-            time = int((ee.get("time") or "").strip())
-        except ValueError:
-            raise TraceFormatError(f"{where}: bad or missing time attribute") from None
+        raw_time = ee.get("time")
+        if raw_time is None:
+            raise TraceFormatError(f"{where}: missing time attribute")
+        time = java_int(raw_time, "time", where, error=TraceFormatError)
+        if time < 0:
+            raise TraceFormatError(f"{where}: time {time} is negative")
         pgs_e = ee.find("rts.PhysicalGameState")
         if pgs_e is None:
             raise TraceFormatError(f"{where}: missing <rts.PhysicalGameState>")
@@ -222,12 +244,13 @@ def parse_trace_xml(data: bytes | str, what: str = "trace") -> Trace:
             ua_e = ae.find("UnitAction")
             if ua_e is None:
                 raise TraceFormatError(f"{where}: an <action> lacks its <UnitAction>")
-            try:
-                uid = int(ae.get("unitID", ""))
-            except ValueError:
-                raise TraceFormatError(
-                    f"{where}: an <action> has a bad unitID"
-                ) from None
+            uid = java_int(
+                ae.get("unitID", ""),
+                "unitID",
+                f"{where}: <action>",
+                long=True,
+                error=TraceFormatError,
+            )
             orders.append(TraceOrder(uid, _action_from_element(ua_e, utt, where)))
         entries.append(TraceEntry(time, gm, tuple(orders)))
     if not entries:
@@ -277,6 +300,22 @@ def _physical_diff(gs: GameState, recorded: GameMap) -> str:
     return ""
 
 
+def _run_until(gs: GameState, time: int) -> None:
+    """Run the cycles up to ``time`` with no new orders, jumping over idle stretches.
+
+    A cycle in which no pending action ends only moves the clock, so the clock is set
+    to the cycle before the next completion and that one cycle is run: the states are
+    those of cycling one at a time, at a cost per completion rather than per cycle.
+    """
+    while gs.time < time:
+        pending = gs.assignments
+        nxt = min((a.end for a in pending.values()), default=time)
+        nxt = min(nxt, time)
+        if nxt - 1 > gs.time:
+            gs.time = nxt - 1
+        gs.cycle()
+
+
 def replay_trace(trace: Trace | str | os.PathLike[str]) -> ReplayResult:
     """Replay a trace under its recorded unit table and compare every recorded state.
 
@@ -300,8 +339,7 @@ def replay_trace(trace: Trace | str | os.PathLike[str]) -> ReplayResult:
                 f"entry times go backwards at {entry.time}",
                 gs.winner(),
             )
-        while gs.time < entry.time:
-            gs.cycle()
+        _run_until(gs, entry.time)
         diff = _physical_diff(gs, entry.state)
         if diff:
             return ReplayResult(

@@ -164,3 +164,112 @@ def test_written_java_trace_is_byte_compatible():
     from innatecoder.envs.microrts.engine import trace_to_xml
 
     assert trace_to_xml(read_trace(TRACE)) == _xml()
+
+
+def _with_time(text: str, k: int, time: int) -> str:
+    """The trace text with entry ``k``'s time set to ``time``."""
+    old = f'<rts.TraceEntry time = "{read_trace(TRACE).entries[k].time}">'
+    i = text.index(old) if k else text.index('<rts.TraceEntry time = "0">')
+    return text[:i] + f'<rts.TraceEntry time = "{time}">' + text[i + len(old) :]
+
+
+@pytest.fixture
+def cycle_budget(monkeypatch):
+    """Count GameState.cycle calls and stop a replay that steps through idle cycles."""
+    from innatecoder.envs.microrts.engine import GameState
+
+    calls = [0]
+    real = GameState.cycle
+
+    def counted(self):
+        calls[0] += 1
+        if calls[0] > 20_000:
+            raise RuntimeError("the replay stepped through idle cycles one by one")
+        return real(self)
+
+    monkeypatch.setattr(GameState, "cycle", counted)
+    return calls
+
+
+def test_replay_jumps_to_a_far_last_entry(tmp_path, cycle_budget):
+    """A last entry at Java's largest int time replays at a cost per action, not per cycle.
+
+    A Light still walking at the recorded end arrives long before, so the far entry
+    reports the same difference as one 400 cycles on.
+    """
+    n = len(read_trace(TRACE).entries)
+    far = replay_trace(_write(tmp_path, _with_time(_xml(), n - 1, 2**31 - 1)))
+    near = replay_trace(_write(tmp_path, _with_time(_xml(), n - 1, 567 + 400), "n.zip"))
+    assert cycle_budget[0] < 3_000
+    assert (far.first_divergence, far.cycles, far.entries_checked) == (
+        2**31 - 1,
+        2**31 - 1,
+        n - 1,
+    )
+    assert far.message.replace(str(2**31 - 1), "T") == near.message.replace("967", "T")
+    assert "Light" in far.message and far.winner == 0
+
+
+def test_jumping_over_idle_cycles_equals_cycling():
+    """Between orders, the replay's jump lands on the state of cycling one at a time."""
+    import random
+
+    from innatecoder.envs.microrts.engine import GameState, make_unit_type_table
+    from innatecoder.envs.microrts.engine.trace import _run_until
+    from innatecoder.envs.microrts.maps import load_map
+
+    rng = random.Random(3)
+    gs = GameState.from_map(load_map("basesWorkers8x8"), make_unit_type_table(2))
+    for _ in range(40):
+        acts = [[], []]
+        for u in gs.units:
+            if u.player >= 0 and gs.is_idle(u):
+                acts[u.player].append((u, rng.choice(gs.legal_actions(u, 5))))
+        gs.issue(acts[0], 0)
+        gs.issue(acts[1], 1)
+        gap = rng.choice((1, 3, 17, 60))
+        stepped = gs.clone()
+        for _ in range(gap):
+            stepped.cycle()
+        _run_until(gs, gs.time + gap)
+        assert gs.time == stepped.time
+        assert gs.repeat_key() == stepped.repeat_key()
+        assert gs.to_map() == stepped.to_map()
+
+
+def test_replay_of_a_far_middle_entry_reports_the_gap(tmp_path, cycle_budget):
+    """An entry moved far ahead is compared there, quickly, and reported at that cycle."""
+    r = replay_trace(_write(tmp_path, _with_time(_xml(), 10, 2**31 - 1)))
+    assert (r.ok, r.first_divergence, r.entries_checked) == (False, 2**31 - 1, 10)
+    assert r.message.startswith(f"cycle {2**31 - 1}: banks")
+    assert cycle_budget[0] < 3_000
+
+
+@pytest.mark.parametrize(
+    ("time", "message"),
+    [
+        (10**12, "time=1000000000000 is outside the Java int range"),
+        (-5, "time -5 is negative"),
+    ],
+)
+def test_entry_times_beyond_java_int_are_refused(tmp_path, time, message):
+    """Times Java's TraceEntry cannot read (past 2**31 - 1) are a TraceFormatError."""
+    n = len(read_trace(TRACE).entries)
+    with pytest.raises(TraceFormatError, match=message):
+        read_trace(_write(tmp_path, _with_time(_xml(), n - 1, time)))
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        ('hp="4"', f'hp="{10**30}"', "unit type '.*': attribute hp=.*outside"),
+        ('unitID="', f'unitID="{"9" * 30}', "unitID=.*outside the Java long"),
+        ('hitpoints="', 'hitpoints="4294967296', "hitpoints=.*outside"),
+    ],
+)
+def test_trace_numbers_beyond_java_fields_are_refused(tmp_path, old, new, message):
+    """Unit-type fields, order unit ids and unit attributes must fit their Java fields."""
+    text = _xml()
+    assert old in text
+    with pytest.raises(TraceFormatError, match=message):
+        read_trace(_write(tmp_path, text.replace(old, new, 1)))
