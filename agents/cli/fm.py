@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
 import os
 import sys
@@ -94,6 +95,21 @@ def _tasks(values: list[str] | None) -> list[str]:
     return names
 
 
+@contextmanager
+def _report_retries(command: str) -> Iterator[None]:
+    """Show the backend's retry notices on stderr, so a dead server is not silent."""
+    logger = logging.getLogger("innatecoder.agents.foundation.backends")
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter(f"innatecoder fm {command}: %(message)s"))
+    logger.addHandler(handler)
+    propagate, logger.propagate = logger.propagate, False
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = propagate
+
+
 def _generate(args: argparse.Namespace) -> int:
     from innatecoder.agents.foundation import (
         BackendError,
@@ -104,8 +120,6 @@ def _generate(args: argparse.Namespace) -> int:
 
     try:
         tasks = _tasks(args.task)
-        with _report_warnings("generate"):
-            writer = RecordingWriter(args.out, append=not args.overwrite)
         backend = OpenAICompatibleBackend(
             args.model,
             base_url=args.base_url,
@@ -116,16 +130,25 @@ def _generate(args: argparse.Namespace) -> int:
             timeout=args.timeout,
             max_retries=args.max_retries,
             max_n_per_call=args.max_n_per_call,
-            record_to=writer,
         )
+        # only once every argument is known good: --overwrite deletes the old file
+        with _report_warnings("generate"):
+            backend.recorder = RecordingWriter(args.out, append=not args.overwrite)
     except (TypeError, ValueError, OSError) as exc:
         print(f"innatecoder fm generate: {exc}", file=sys.stderr)
         return 2
     for task in tasks:
         try:
-            answers = generate_for_task(backend, task, args.n, variant=args.variant)
+            with _report_retries("generate"):
+                answers = generate_for_task(backend, task, args.n, variant=args.variant)
         except BackendError as exc:
             print(f"innatecoder fm generate: {task}: {exc}", file=sys.stderr)
+            return 1
+        except OSError as exc:
+            print(
+                f"innatecoder fm generate: {task}: cannot write the recording: {exc}",
+                file=sys.stderr,
+            )
             return 1
         except KeyboardInterrupt:
             print(
@@ -136,7 +159,8 @@ def _generate(args: argparse.Namespace) -> int:
             return 130
         print(
             f"{task} ({args.variant}): {len(answers)} answers recorded in {args.out}"
-            f"{_parse_summary(answers)}"
+            f"{_parse_summary(answers)}",
+            flush=True,
         )
     return 0
 
@@ -190,8 +214,17 @@ def _show(args: argparse.Namespace) -> int:
     records = recording.select(variant=args.variant)
     if args.limit is not None:
         records = records[: args.limit]
+    try:
+        _print_records(records, as_json=args.json)
+    except BrokenPipeError:
+        return _stdout_gone()
+    print(f"{len(records)} answers", file=sys.stderr)
+    return 0
+
+
+def _print_records(records: list[Any], *, as_json: bool) -> None:
     for number, record in enumerate(records):
-        if args.json:
+        if as_json:
             line: dict[str, Any] = {
                 "task": record.task,
                 "variant": record.variant,
@@ -203,7 +236,15 @@ def _show(args: argparse.Namespace) -> int:
         head = f"{record.task}/{record.variant} #{number} ({record.source}"
         head += f", {record.timestamp})" if record.timestamp else ")"
         print(f"--- {head} ---\n{record.answer}")
-    print(f"{len(records)} answers", file=sys.stderr)
+    sys.stdout.flush()
+
+
+def _stdout_gone() -> int:
+    """Stop quietly when the reader of stdout has gone (``fm show ... | head``)."""
+    # point stdout at /dev/null so that the flush at exit does not fail again
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, sys.stdout.fileno())
+    os.close(devnull)
     return 0
 
 
@@ -249,7 +290,11 @@ def _export(args: argparse.Namespace) -> int:
             print(f"innatecoder fm export: cannot write --out: {exc}", file=sys.stderr)
             return 2
     else:
-        sys.stdout.write(text)
+        try:
+            sys.stdout.write(text)
+            sys.stdout.flush()
+        except BrokenPipeError:
+            return _stdout_gone()
     return 0
 
 

@@ -12,9 +12,11 @@ from __future__ import annotations
 
 import email.utils
 import json
+import logging
 import math
 import os
 import time
+import urllib.parse
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Protocol, runtime_checkable
 
@@ -33,6 +35,8 @@ __all__ = [
 
 #: Key sent to local servers (vLLM, Ollama, llama.cpp) that need none.
 DUMMY_API_KEY = "sk-no-key-required"
+
+_LOG = logging.getLogger(__name__)
 
 _OPENAI_HOST = "api.openai.com"
 _RETRY_STATUS = frozenset({408, 409, 425, 429})
@@ -165,8 +169,30 @@ def parse_completion(body: bytes, content_type: str = "") -> list[str]:
             raise _BadReply(
                 f"choice {number}'s message content is not a string: {content!r:.80}"
             )
-        answers.append(content or "")
+        answers.append(_text(content or ""))
     return answers
+
+
+def _text(content: str) -> str:
+    """``content`` with lone surrogates (JSON escapes that are no text) as U+FFFD.
+
+    A proxy that splits an emoji between two escapes sends them; they cannot be
+    written to a UTF-8 recording.
+    """
+    try:
+        content.encode("utf-8")
+    except UnicodeEncodeError:
+        return "".join("\ufffd" if "\ud800" <= c <= "\udfff" else c for c in content)
+    return content
+
+
+def _status_hint(status: int | None, key_from: str) -> str:
+    """A likely cause for the client errors users make most."""
+    if status == 404:
+        return " (does base_url end in /v1, and does the server serve this model?)"
+    if status in (401, 403):
+        return f" (the server refused the API key: {key_from})"
+    return ""
 
 
 class OpenAICompatibleBackend:
@@ -225,11 +251,14 @@ class OpenAICompatibleBackend:
     ) -> None:
         if not isinstance(model, str) or not model:
             raise ValueError(f"model must be a non-empty string, got {model!r}")
-        if base_url is not None and not str(base_url).startswith(
-            ("http://", "https://")
+        if base_url is not None and (
+            not isinstance(base_url, str)
+            or not base_url.startswith(("http://", "https://"))
+            or not urllib.parse.urlsplit(base_url).hostname
         ):
             raise ValueError(
-                f"base_url must start with http:// or https://, got {base_url!r}"
+                "base_url must be an http:// or https:// URL with a host, such as "
+                f"http://localhost:8000/v1; got {base_url!r}"
             )
         if not _is_number(timeout) or not 0 < timeout < math.inf:
             raise ValueError(
@@ -270,6 +299,11 @@ class OpenAICompatibleBackend:
         else:
             self.recorder = RecordingWriter(record_to)
         self._api_key = self._resolve_key(api_key_env)
+        self._key_from = (
+            f"the key in ${api_key_env}"
+            if self._api_key != DUMMY_API_KEY
+            else "no key was set (api_key_env names the variable to read)"
+        )
         self._client: Any = None
         self._requests = 0
 
@@ -364,18 +398,31 @@ class OpenAICompatibleBackend:
                 return self._attempt(kwargs), attempt
             except (openai.OpenAIError, _BadReply) as exc:
                 retryable = isinstance(exc, _BadReply) or self._is_retryable(exc)
+                where = f"chat completion at {self.base_url or 'OpenAI'!r} (model "
+                why = "" if isinstance(exc, _BadReply) else f"{type(exc).__name__}: "
+                why += str(exc)
+                cause = exc.__cause__
+                if isinstance(exc, openai.APIConnectionError) and cause is not None:
+                    why += f" ({cause})"  # the reason: refused, unknown host, ...
+                why += _status_hint(getattr(exc, "status_code", None), self._key_from)
                 if not retryable or attempt > self.max_retries:
                     what = "gave up after" if retryable else "failed on"
-                    why = "" if isinstance(exc, _BadReply) else type(exc).__name__
                     raise BackendError(
-                        f"chat completion at {self.base_url or 'OpenAI'!r} (model "
-                        f"{self.model!r}) {what} attempt {attempt}: "
-                        f"{why + ': ' if why else ''}{exc}"
+                        f"{where}{self.model!r}) {what} attempt {attempt}: {why}"
                     ) from exc
                 delay = min(self.backoff_max, self.backoff_initial * 2 ** (attempt - 1))
                 hinted = _retry_after(exc)
                 if hinted is not None:
                     delay = min(self.backoff_max, max(0.0, hinted))
+                _LOG.warning(
+                    "%s%r): attempt %d of %d failed (%s); retrying in %.3g s",
+                    where,
+                    self.model,
+                    attempt,
+                    self.max_retries + 1,
+                    why,
+                    delay,
+                )
                 self._sleep(delay)
 
     def generate(

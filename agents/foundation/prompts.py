@@ -358,8 +358,10 @@ def check_task(task: str) -> str:
     if not isinstance(task, str):
         raise TypeError(f"task must be a string, got {task!r}")
     if task not in TASK_DESCRIPTIONS:
+        close = [t for t in TASKS if t.lower() == task.strip().lower()]
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
         raise ValueError(
-            f"unknown Karel task {task!r}; expected one of {', '.join(TASKS)}"
+            f"unknown Karel task {task!r}{hint}; expected one of {', '.join(TASKS)}"
         )
     return task
 

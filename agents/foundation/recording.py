@@ -77,6 +77,13 @@ def check_messages(messages: object) -> list[Message]:
             )
         if not isinstance(content, str):
             raise TypeError(f"message content must be a string, got {content!r:.80}")
+        try:
+            content.encode("utf-8")
+        except UnicodeEncodeError as exc:
+            raise ValueError(
+                f"message content is not valid text: {content[exc.start]!r} at "
+                f"position {exc.start} is a lone surrogate"
+            ) from None
         checked.append({"role": role, "content": content})
     return checked
 
@@ -419,6 +426,15 @@ class RecordingWriter:
         timestamp: str | None = None,
     ) -> int:
         """Record the answers of one call, a line per answer; return the call number."""
+        for number, answer in enumerate(answers):
+            if not isinstance(answer, str):
+                raise TypeError(f"answers must be strings, got {answer!r:.80}")
+            try:
+                answer.encode("utf-8")
+            except UnicodeEncodeError:
+                raise ValueError(
+                    f"answer {number} is not valid text (it holds a lone surrogate)"
+                ) from None
         pid = self.write_prompt(messages, task=task, variant=variant)
         call, stamp = self._next_call, timestamp or utc_timestamp()
         self._next_call += 1

@@ -345,3 +345,56 @@ def test_unbounded_or_mistyped_settings_are_refused(kwargs, match):
     """Infinite/NaN timeouts, a zero max_tokens or a string seed raise at once."""
     with pytest.raises((TypeError, ValueError), match=match):
         OpenAICompatibleBackend("m", base_url="http://127.0.0.1:9/v1", **kwargs)
+
+
+def test_lone_surrogates_in_an_answer_are_recorded_as_replacement_chars(
+    chat_server, tmp_path
+):
+    """A reply escaping half an emoji is kept (as U+FFFD) and the recording reads."""
+    chat_server.answer_fn = lambda request, choice: "run { move } \ud83d"
+    backend, _ = make_backend(chat_server, tmp_path)
+    assert backend.generate(build_prompt("Seeder")) == ["run { move } \ufffd"]
+    (record,) = read_recording(tmp_path / "rec.jsonl").answers
+    assert record.answer == "run { move } \ufffd"
+
+
+def test_base_url_without_a_host_is_refused():
+    """'http://:8000/v1' (a host left out) is a ValueError, not 31 s of retries."""
+    with pytest.raises(ValueError, match="with a host"):
+        OpenAICompatibleBackend("m", base_url="http://:8000/v1")
+
+
+@pytest.mark.parametrize(
+    "status, hint", [(404, "end in /v1"), (401, "refused the API key: no key")]
+)
+def test_client_errors_carry_a_hint(chat_server, tmp_path, status, hint):
+    """A 404 asks about /v1 and the model; a 401 says where the key came from."""
+    chat_server.script = [("status", status)]
+    backend, _ = make_backend(chat_server, tmp_path)
+    with pytest.raises(BackendError, match=hint):
+        backend.generate(build_prompt("Seeder"))
+
+
+def test_a_refused_connection_names_the_reason(tmp_path):
+    """A server that is not running gives a BackendError saying 'refused'."""
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    backend = OpenAICompatibleBackend(
+        "m", base_url=f"http://127.0.0.1:{port}/v1", max_retries=0
+    )
+    with pytest.raises(BackendError, match="(?i)refused"):
+        backend.generate(build_prompt("Seeder"))
+
+
+def test_each_retry_is_logged_with_its_reason(chat_server, tmp_path, caplog):
+    """A failed attempt logs a warning naming the error and the wait."""
+    chat_server.script = [("raw", b"<html/>", "text/html")]
+    backend, _ = make_backend(chat_server, tmp_path)
+    with caplog.at_level("WARNING", logger="innatecoder.agents.foundation.backends"):
+        backend.generate(build_prompt("Seeder"))
+    (message,) = caplog.messages
+    assert "attempt 1 of 6 failed" in message and "not valid JSON" in message
+    assert "retrying in 0.01 s" in message

@@ -273,3 +273,39 @@ def test_fm_show_refuses_a_file_and_corpus_together(tmp_path, capsys):
     rec = cut_recording(tmp_path / "r.jsonl")
     assert run_cli(["show", str(rec), "--corpus", "Seeder"]) == 2
     assert "not both" in capsys.readouterr().err
+
+
+def test_fm_show_into_a_closed_pipe_ends_quietly():
+    """'fm show ... | head -1' exits without a BrokenPipeError traceback."""
+    import subprocess
+    import sys
+
+    code = "from innatecoder.agents.cli import main; raise SystemExit(main())"
+    argv = [sys.executable, "-c", code, "fm", "show", "--corpus", "all"]
+    with subprocess.Popen(
+        argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    ) as process:
+        process.stdout.readline()  # the corpus is ~300 kB: far more than a pipe holds
+        process.stdout.close()
+        err = process.stderr.read().decode()
+        assert process.wait() == 0
+    assert "Traceback" not in err and "BrokenPipe" not in err
+
+
+def test_fm_generate_overwrite_keeps_the_file_when_arguments_are_bad(tmp_path):
+    """--overwrite with a bad --temperature fails before deleting the recording."""
+    rec = cut_recording(tmp_path / "r.jsonl")
+    before = rec.read_bytes()
+    argv = ["generate", "--task", "Seeder", "--model", "m", "--overwrite"]
+    argv += ["--base-url", "http://127.0.0.1:9/v1", "--out", str(rec)]
+    assert run_cli([*argv, "--temperature", "7"]) == 2
+    assert rec.read_bytes() == before
+
+
+def test_fm_generate_prints_each_retry(chat_server, tmp_path, capsys):
+    """A retried request is announced on stderr with its reason."""
+    chat_server.script = [("status", 429)]
+    assert run_cli(generate_argv(chat_server, tmp_path / "g.jsonl")) == 0
+    err = capsys.readouterr().err
+    assert "innatecoder fm generate: chat completion at" in err
+    assert "attempt 1 of 6 failed (RateLimitError" in err

@@ -95,3 +95,9 @@ def test_bad_task_or_variant_is_a_clear_error(task, variant, error):
     """Unknown tasks or variants raise, naming the bad value."""
     with pytest.raises(error, match=str(task) if error is TypeError else "unknown"):
         build_prompt(task, variant)
+
+
+def test_a_task_name_in_the_wrong_case_gets_a_suggestion():
+    """'seeder' is refused with a pointer to 'Seeder'."""
+    with pytest.raises(ValueError, match="did you mean 'Seeder'"):
+        build_prompt("seeder")

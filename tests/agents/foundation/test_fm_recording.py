@@ -161,3 +161,22 @@ def test_replaying_a_recording_of_another_task_says_what_it_holds(tmp_path):
         generate_for_task(ReplayBackend(path), "Snake", 1)
     with pytest.raises(ReplayError, match=r"has answers for Seeder/more \(3\)"):
         generate_for_task(ReplayBackend(path, match="task"), "Snake", 1, variant="less")
+
+
+def test_messages_with_lone_surrogates_are_refused():
+    """Message text that is not valid Unicode is a ValueError naming the place."""
+    from innatecoder.agents.foundation import prompt_id
+
+    with pytest.raises(ValueError, match="position 2 is a lone surrogate"):
+        prompt_id([{"role": "user", "content": "ab\ud800"}])
+
+
+@pytest.mark.parametrize("answer, error", [(5, TypeError), ("x\udc00", ValueError)])
+def test_write_call_refuses_answers_that_could_not_be_read_back(
+    tmp_path, answer, error
+):
+    """A non-string or non-Unicode answer raises before anything is written."""
+    path = tmp_path / "r.jsonl"
+    with pytest.raises(error, match="answer"):
+        RecordingWriter(path).write_call(build_prompt("Seeder"), [answer], params={})
+    assert not path.exists() or read_recording(path).answers == ()
