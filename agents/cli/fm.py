@@ -172,7 +172,10 @@ def _parse_summary(answers: list[str]) -> str:
     except ImportError:  # pragma: no cover - the DSL ships with the package
         return ""
     result = load_programs(answers)
-    return f" ({len(result.programs)} programs parse, {result.rejected} rejected)"
+    empty = sum(1 for answer in answers if not answer.strip())
+    # many empty answers mean max_tokens too low, or refusals (null content)
+    also = f", {empty} of them empty" if empty else ""
+    return f" ({len(result.programs)} programs parse, {result.rejected} rejected{also})"
 
 
 def _load_recording(args: argparse.Namespace, command: str) -> Any:

@@ -309,3 +309,11 @@ def test_fm_generate_prints_each_retry(chat_server, tmp_path, capsys):
     err = capsys.readouterr().err
     assert "innatecoder fm generate: chat completion at" in err
     assert "attempt 1 of 6 failed (RateLimitError" in err
+
+
+def test_fm_generate_counts_empty_answers(chat_server, tmp_path, capsys):
+    """Empty answers (null content, a cut at max_tokens) are counted separately."""
+    chat_server.answer_fn = lambda request, choice: "" if choice else "run { move }"
+    argv = generate_argv(chat_server, tmp_path / "g.jsonl", "--n", "3")
+    assert run_cli(argv) == 0
+    assert "(1 programs parse, 2 rejected, 2 of them empty)" in capsys.readouterr().out
