@@ -95,6 +95,15 @@ def _check_temperature(temperature: object) -> float:
     return float(temperature)
 
 
+def _backoff_delay(attempt: int, initial: float, longest: float) -> float:
+    """Wait after failed attempt ``attempt`` (1, 2, ...): ``initial * 2**(k-1)``, capped.
+
+    The exponent is capped too: ``2.0**1024`` overflows a float, and a large
+    ``max_retries`` would get there.
+    """
+    return min(longest, initial * 2.0 ** min(attempt - 1, 64))
+
+
 def _retry_after(exc: Exception) -> float | None:
     """Seconds a server asked us to wait (``Retry-After``), if it said so."""
     response = getattr(exc, "response", None)
@@ -398,7 +407,10 @@ class OpenAICompatibleBackend:
                 return self._attempt(kwargs), attempt
             except (openai.OpenAIError, _BadReply) as exc:
                 retryable = isinstance(exc, _BadReply) or self._is_retryable(exc)
-                where = f"chat completion at {self.base_url or 'OpenAI'!r} (model "
+                where = (
+                    f"chat completion at {self.base_url or 'OpenAI'!r} "
+                    f"(model {self.model!r})"
+                )
                 why = "" if isinstance(exc, _BadReply) else f"{type(exc).__name__}: "
                 why += str(exc)
                 cause = exc.__cause__
@@ -408,16 +420,15 @@ class OpenAICompatibleBackend:
                 if not retryable or attempt > self.max_retries:
                     what = "gave up after" if retryable else "failed on"
                     raise BackendError(
-                        f"{where}{self.model!r}) {what} attempt {attempt}: {why}"
+                        f"{where} {what} attempt {attempt}: {why}"
                     ) from exc
-                delay = min(self.backoff_max, self.backoff_initial * 2 ** (attempt - 1))
+                delay = _backoff_delay(attempt, self.backoff_initial, self.backoff_max)
                 hinted = _retry_after(exc)
                 if hinted is not None:
                     delay = min(self.backoff_max, max(0.0, hinted))
                 _LOG.warning(
-                    "%s%r): attempt %d of %d failed (%s); retrying in %.3g s",
+                    "%s: attempt %d of %d failed (%s); retrying in %.3g s",
                     where,
-                    self.model,
                     attempt,
                     self.max_retries + 1,
                     why,

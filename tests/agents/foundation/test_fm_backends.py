@@ -398,3 +398,12 @@ def test_each_retry_is_logged_with_its_reason(chat_server, tmp_path, caplog):
     (message,) = caplog.messages
     assert "attempt 1 of 6 failed" in message and "not valid JSON" in message
     assert "retrying in 0.01 s" in message
+
+
+def test_backoff_stays_finite_after_a_thousand_attempts():
+    """The wait after attempt 2000 is backoff_max, not an OverflowError."""
+    from innatecoder.agents.foundation.backends import _backoff_delay
+
+    assert _backoff_delay(1, 1.0, 60.0) == 1.0 and _backoff_delay(3, 1.0, 60.0) == 4.0
+    assert _backoff_delay(2000, 1.0, 60.0) == 60.0
+    assert _backoff_delay(2000, 0.0, 60.0) == 0.0
