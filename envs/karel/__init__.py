@@ -13,6 +13,7 @@ from innatecoder.envs.karel.world import (
     Direction,
     KarelWorld,
 )
+from innatecoder.envs.registration import KAREL_ENVS
 
 __all__ = [
     "ACTION_NAMES",
@@ -30,24 +31,13 @@ __all__ = [
     "save_gif",
 ]
 
-#: Task names accepted by :func:`make` (``Karel-<name>-v0``).
-TASK_NAMES: tuple[str, ...] = (
-    "StairClimber",
-    "StairClimberSparse",
-    "FourCorners",
-    "TopOff",
-    "Maze",
-    "MazeSparse",
-    "CleanHouse",
-    "Harvester",
-    "DoorKey",
-    "OneStroke",
-    "Seeder",
-    "Snake",
-)
+#: Task names accepted by :func:`make` (``Karel-<name>-v0``), in the order of
+#: :data:`~innatecoder.envs.registration.KAREL_ENVS`, the one table of Karel ids.
+TASK_NAMES: tuple[str, ...] = tuple(spec.task for spec in KAREL_ENVS)
 
 
-#: The ten tasks of the InnateCoder paper's Karel experiment, in the paper's order.
+#: The ten tasks of the InnateCoder paper's Karel experiment, in the paper's order
+#: (a selection, not a list of ids: every name is in :data:`TASK_NAMES`).
 PAPER_TASKS: tuple[str, ...] = (
     "StairClimberSparse",
     "MazeSparse",
@@ -63,7 +53,13 @@ PAPER_TASKS: tuple[str, ...] = (
 
 
 def make(task: str, **kwargs: Any) -> Any:
-    """``gymnasium.make`` for a task name, with a clear error for an unknown one."""
+    """``gymnasium.make`` for a task name, with a clear error for an unknown one.
+
+    Example:
+        >>> from innatecoder.envs.karel import make
+        >>> make("Seeder").reset(seed=0)[0].shape
+        (16, 8, 8)
+    """
     import gymnasium as gym
 
     import innatecoder.envs  # noqa: F401  (registers the ids)

@@ -4,6 +4,7 @@ from innatecoder.agents.cli import main
 from innatecoder.agents.cli.karel import DEMO_PROGRAMS
 from innatecoder.dsl.karel import parse
 from innatecoder.envs.karel import TASK_NAMES
+from innatecoder.envs.registration import KAREL_ENVS
 
 
 def test_demo_prints_returns_and_saves_gifs(tmp_path, capsys):
@@ -20,6 +21,7 @@ def test_demo_prints_returns_and_saves_gifs(tmp_path, capsys):
     ]
     assert [r[0] for r in rows] == ["Harvester", "FourCorners"]
     assert float(rows[1][1]) == 1.0  # the corner program solves FourCorners
+    assert "total steps" in out and "-1 rule" in out  # the columns are explained
     assert sorted(p.name for p in tmp_path.iterdir()) == [
         "FourCorners.gif",
         "Harvester.gif",
@@ -27,8 +29,8 @@ def test_demo_prints_returns_and_saves_gifs(tmp_path, capsys):
 
 
 def test_demo_has_a_valid_program_for_every_task():
-    """Every task has a demo program, and each parses."""
-    assert set(DEMO_PROGRAMS) == set(TASK_NAMES)
+    """Every task of the registration table has a demo program, and each parses."""
+    assert tuple(DEMO_PROGRAMS) == TASK_NAMES == tuple(s.task for s in KAREL_ENVS)
     for text in DEMO_PROGRAMS.values():
         parse(text)
 

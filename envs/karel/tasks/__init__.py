@@ -1,25 +1,34 @@
-"""One module per Karel task; each defines a :class:`~innatecoder.envs.karel.KarelEnv`."""
+"""One module per Karel task; each defines a :class:`~innatecoder.envs.karel.KarelEnv`.
 
-from innatecoder.envs.karel.tasks.clean_house import CleanHouseEnv
-from innatecoder.envs.karel.tasks.door_key import DoorKeyEnv
-from innatecoder.envs.karel.tasks.four_corners import FourCornersEnv
-from innatecoder.envs.karel.tasks.harvester import HarvesterEnv
-from innatecoder.envs.karel.tasks.maze import MazeEnv
-from innatecoder.envs.karel.tasks.one_stroke import OneStrokeEnv
-from innatecoder.envs.karel.tasks.seeder import SeederEnv
-from innatecoder.envs.karel.tasks.snake import SnakeEnv
-from innatecoder.envs.karel.tasks.stair_climber import StairClimberEnv
-from innatecoder.envs.karel.tasks.top_off import TopOffEnv
+The classes are those named by the entry points of
+:data:`~innatecoder.envs.registration.KAREL_ENVS` (the one table of Karel ids), and
+load on first access, so ``from innatecoder.envs.karel.tasks import SeederEnv``
+imports only the Seeder module.
+"""
 
-__all__ = [
-    "CleanHouseEnv",
-    "DoorKeyEnv",
-    "FourCornersEnv",
-    "HarvesterEnv",
-    "MazeEnv",
-    "OneStrokeEnv",
-    "SeederEnv",
-    "SnakeEnv",
-    "StairClimberEnv",
-    "TopOffEnv",
-]
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from innatecoder.envs.registration import KAREL_ENVS
+
+#: Env class name -> module path, from the registration table.
+_MODULES: dict[str, str] = {
+    spec.entry_point.partition(":")[2]: spec.entry_point.partition(":")[0]
+    for spec in KAREL_ENVS
+}
+
+__all__ = sorted(_MODULES)
+
+
+def __getattr__(name: str) -> Any:
+    """Import the task module that defines ``name`` on first use."""
+    module = _MODULES.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(module), name)
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

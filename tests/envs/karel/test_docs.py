@@ -30,11 +30,14 @@ def test_env_docs_are_up_to_date():
 
 def test_every_task_is_documented():
     """Each task section carries the fixed headings."""
+    from innatecoder.envs import KAREL_ENVS
+
     block = load_generator().render()
+    task_classes = len({spec.entry_point for spec in KAREL_ENVS})  # sparse share one
     for heading in (
         "Initial state",
         "Rewards",
         "Termination",
         "Differences from prog_policies",
     ):
-        assert block.count(f"#### {heading}") == 10
+        assert block.count(f"#### {heading}") == task_classes

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import innatecoder.envs  # noqa: F401  (registers the Karel ids)
+from innatecoder.envs.karel import TASK_NAMES
 
 DATA = Path(__file__).parent / "reference_data"
 LAYOUTS: dict[str, Any] = json.loads((DATA / "layouts.json").read_text())["tasks"]
@@ -125,9 +126,10 @@ def test_trace_matches_reference(trace: dict[str, Any]) -> None:
 
 
 def test_data_covers_every_task_and_outcome() -> None:
-    """The golden data spans all twelve tasks, crashes, task -1s and full solutions."""
+    """The golden data spans every registered task, crashes, task -1s and solutions."""
     tasks = set(LAYOUTS)
-    assert len(tasks) == 12 and all(len(e["seeds"]) == 16 for e in LAYOUTS.values())
+    assert tasks == set(TASK_NAMES)
+    assert all(len(e["seeds"]) == 16 for e in LAYOUTS.values())
     assert {t["task"] for t in TRACES} == tasks
     assert any(t["crashed"].endswith("1") for t in TRACES)
     assert any(-1 in t["rewards"] for t in TRACES)

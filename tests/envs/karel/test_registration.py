@@ -10,9 +10,11 @@ from innatecoder.envs import KAREL_ENVS, KAREL_IDS
 from innatecoder.envs.karel import TASK_NAMES, KarelEnv
 
 
-def test_twelve_ids_registered():
+def test_every_table_row_is_registered():
     """Every table row is in gymnasium's registry with the 10,000-step limit."""
-    assert len(KAREL_IDS) == 12
+    assert KAREL_IDS == tuple(f"Karel-{spec.task}-v0" for spec in KAREL_ENVS)
+    karel_ids = {i for i in gym.registry if i.startswith("Karel-")}
+    assert karel_ids == set(KAREL_IDS)
     for spec in KAREL_ENVS:
         registered = gym.spec(spec.env_id)
         assert registered.entry_point == spec.entry_point
@@ -40,6 +42,18 @@ def test_every_task_module_is_registered():
             ):
                 classes.add(f"{module.__name__}:{value.__name__}")
     assert classes == {spec.entry_point for spec in KAREL_ENVS}
+    names = {entry.partition(":")[2] for entry in classes}
+    assert set(tasks_pkg.__all__) == names
+    for name in names:
+        assert getattr(tasks_pkg, name).__name__ == name
+
+
+def test_paper_tasks_are_registered_tasks():
+    """The paper's ten tasks are a selection of the table's task names."""
+    from innatecoder.envs.karel import PAPER_TASKS
+
+    assert len(set(PAPER_TASKS)) == len(PAPER_TASKS)
+    assert set(PAPER_TASKS) <= set(TASK_NAMES)
 
 
 def test_env_task_name_matches_id():
