@@ -284,6 +284,14 @@ def _export(args: argparse.Namespace) -> int:
         )
         for reason in result.reasons[: args.show_rejects]:
             print(f"  rejected: {reason}", file=sys.stderr)
+    if not lines:
+        # an empty options file would make a run with no options, silently
+        print(
+            "innatecoder fm export: no program to export (no answer matched, or none "
+            "parsed); nothing was written",
+            file=sys.stderr,
+        )
+        return 1
     text = "".join(f"{line}\n" for line in lines)
     if args.out:
         try:

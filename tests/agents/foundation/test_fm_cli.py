@@ -317,3 +317,12 @@ def test_fm_generate_counts_empty_answers(chat_server, tmp_path, capsys):
     argv = generate_argv(chat_server, tmp_path / "g.jsonl", "--n", "3")
     assert run_cli(argv) == 0
     assert "(1 programs parse, 2 rejected, 2 of them empty)" in capsys.readouterr().out
+
+
+def test_fm_export_with_nothing_to_export_writes_nothing(tmp_path, capsys):
+    """No matching answer (a variant the file lacks) is status 1, no empty file."""
+    rec = cut_recording(tmp_path / "r.jsonl")
+    out = tmp_path / "o.txt"
+    assert run_cli(["export", str(rec), "--variant", "less", "--out", str(out)]) == 1
+    assert "no program to export" in capsys.readouterr().err
+    assert not out.exists()
