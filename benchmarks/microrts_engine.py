@@ -31,7 +31,7 @@ from innatecoder.envs import microrts
 from innatecoder.envs.microrts.bots import make_bot, play_game
 from innatecoder.envs.microrts.bots.astar_kernel import compiled_kernel
 from innatecoder.envs.microrts.engine import GameState, make_unit_type_table
-from innatecoder.envs.microrts.env import sample_masked_action
+from innatecoder.envs.microrts.gridnet import sample_masked_action
 from innatecoder.envs.microrts.maps import load_map
 
 MAPS = (

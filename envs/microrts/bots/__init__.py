@@ -19,7 +19,7 @@ from .abstraction import AbstractionLayerAI
 from .base import Bot, PlayerAction
 from .heavy_rush import HeavyRush
 from .light_rush import LightRush
-from .match import GameResult, anyone_idle, jump_to_next_completion, play_game
+from .match import GameResult, play_game
 from .passive import PassiveAI
 from .random_ai import RandomAI
 from .random_biased import RandomBiasedAI
@@ -41,8 +41,6 @@ __all__ = [
     "make_bot",
     "GameResult",
     "play_game",
-    "anyone_idle",
-    "jump_to_next_completion",
 ]
 
 #: Bot classes by their Java class name.
@@ -62,7 +60,8 @@ def make_bot(name: str, seed: int | None = None) -> Bot:
 
     Args:
         name: One of :data:`BOTS`.
-        seed: Seed of the random bots (ignored by the deterministic ones).
+        seed: Seed of the random bots (every bot takes it; the deterministic ones
+            ignore it).
 
     Raises:
         ValueError: Unknown name.
@@ -72,7 +71,5 @@ def make_bot(name: str, seed: int | None = None) -> Bot:
     key = name.strip().lower()
     for cls_name, cls in BOTS.items():
         if key in (cls_name.lower(), cls_name.lower().removesuffix("ai")):
-            if cls in (RandomAI, RandomBiasedAI):
-                return cls(seed=seed)  # type: ignore[call-arg]
-            return cls()
+            return cls(seed=seed)
     raise ValueError(f"unknown bot {name!r}; choose one of {', '.join(BOTS)}")

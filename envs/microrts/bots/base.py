@@ -5,23 +5,47 @@ from __future__ import annotations
 import random
 from collections.abc import Hashable
 
-from ..engine import GameState, Unit, UnitAction, UnitType
+from ..engine import TYPE_NONE, GameState, Unit, UnitAction, UnitType
 
-__all__ = ["Bot", "PlayerAction", "SeededBot", "anyone_idle", "idle_units", "unit_type"]
+__all__ = [
+    "Bot",
+    "PlayerAction",
+    "SeededBot",
+    "PARKING_DURATION",
+    "fill_with_nones",
+    "idle_units",
+    "unit_type",
+]
 
 #: One player's orders for a cycle: ``(unit, action)`` pairs in issue order.
 PlayerAction = list[tuple[Unit, UnitAction]]
 
-
-def anyone_idle(state: GameState) -> bool:
-    """Whether some unit of either player has no pending action (can take an order)."""
-    return state.has_idle_unit()
+#: NONE duration given to idle units that received no order (Java ``fillWithNones(.., 10)``).
+PARKING_DURATION = 10
 
 
 def idle_units(player: int, state: GameState) -> list[Unit]:
     """The units of ``player`` with no pending action, in engine order."""
     assignments = state.assignments
     return [u for u in state.units if u.player == player and u not in assignments]
+
+
+def fill_with_nones(
+    actions: PlayerAction,
+    state: GameState,
+    player: int,
+    duration: int = PARKING_DURATION,
+) -> PlayerAction:
+    """Give NONE(``duration``) to every idle unit of ``player`` not yet in ``actions``."""
+    ordered = {u for u, _ in actions} if actions else ()
+    assignments = state.assignments
+    none = None
+    for u in state.units:
+        if u.player == player and u not in assignments and u not in ordered:
+            if none is None:
+                none = UnitAction(TYPE_NONE, duration)
+            actions.append((u, none))
+    return actions
 
 
 def unit_type(state: GameState, name: str) -> UnitType:
@@ -35,13 +59,20 @@ class Bot:
     The game loop calls :meth:`get_action` for both players on the same state every
     cycle (player 0 first), issues player 0's orders, then player 1's, then runs the
     cycle. :meth:`reset` is called before a game starts.
+
+    Every bot is built the same way, ``cls(seed=...)`` (what
+    :func:`~innatecoder.envs.microrts.bots.make_bot` does); only bots that draw random
+    numbers (:class:`SeededBot`) use the seed, the deterministic ones ignore it.
+
+    Args:
+        seed: Seed of a bot's random choices (``None``: unseeded or not random).
     """
 
     #: Name used by :func:`~innatecoder.envs.microrts.bots.make_bot` and the CLI.
     name: str = "Bot"
 
-    def __init__(self) -> None:
-        pass
+    def __init__(self, seed: int | None = None) -> None:
+        del seed  # a deterministic bot has nothing to seed
 
     def reset(self) -> None:
         """Forget everything about the previous game."""
@@ -84,7 +115,7 @@ class SeededBot(Bot):
     """
 
     def __init__(self, seed: int | None = None) -> None:
-        super().__init__()
+        super().__init__(seed)
         self._seed = seed
         self.rng = random.Random(seed)
 

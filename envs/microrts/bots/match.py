@@ -8,10 +8,10 @@ With ``skip=True`` the bots are asked only at the cycles where asking can matter
 some unit of either player is idle, when a unit died in the previous cycle, and at the
 cycle right after such a call when a bot says it needs it (:meth:`Bot.needs_next_cycle`:
 an abstraction-layer bot drops the one-shot actions it completed in a call at its next
-call, which changes its bookkeeping order). In every other cycle nobody can be ordered
-and a call on the unchanged state changes nothing, so the loop jumps straight to the
-next cycle in which a pending action completes. The game ends exactly as without
-skipping (same winner, length and final state).
+call, which changes its bookkeeping order). The engine's
+:func:`~innatecoder.envs.microrts.engine.run_skipping` applies that rule (the env's
+``decision_points`` use it too) and jumps over every other cycle. The game ends exactly
+as without skipping (same winner, length and final state).
 
 Skipping also spots a game that has settled into a cycle: stalemates where every unit
 only waits, as when the map keeps the armies apart or the economy has run dry. At each
@@ -28,10 +28,10 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ..engine import TYPE_NONE, GameState
-from .base import Bot, anyone_idle
+from ..engine import TYPE_NONE, GameState, run_skipping
+from .base import Bot
 
-__all__ = ["GameResult", "play_game", "anyone_idle", "jump_to_next_completion"]
+__all__ = ["GameResult", "play_game"]
 
 
 @dataclass(frozen=True)
@@ -49,18 +49,6 @@ class GameResult:
     cycles: int
     decisions: int
     state: GameState
-
-
-def jump_to_next_completion(state: GameState) -> bool:
-    """Run cycles up to and including the next one in which a pending action completes.
-
-    The cycles jumped over execute nothing, so this equals calling
-    :meth:`~GameState.cycle` repeatedly with no orders. Stops at the cycle limit.
-
-    Returns:
-        Whether the game is over (:meth:`~GameState.gameover`).
-    """
-    return state.cycle_to_next_completion()
 
 
 def _all_waiting(state: GameState) -> bool:
@@ -104,35 +92,39 @@ def play_game(
         bot0.reset()
         bot1.reset()
     decisions = 0
-    over = state.gameover()
-    pending_follow_up = False
-    died = True  # the first cycle is always asked
-    # repeat key -> cycle it was seen at; None once a repeat was used (or can't be)
-    seen: dict[tuple, int] | None = {} if skip else None
-    while not over and state.time < state.max_cycles:
-        before = len(state.units)
-        primary = skip and (died or anyone_idle(state))
-        if not skip or primary or pending_follow_up:
-            if seen is not None and _all_waiting(state):
-                seen = _skip_periods(state, bot0, bot1, seen, (died, pending_follow_up))
-            pa0 = bot0.get_action(0, state)
-            pa1 = bot1.get_action(1, state)
-            pending_follow_up = primary and (
-                bot0.needs_next_cycle() or bot1.needs_next_cycle()
-            )
+    if not skip:
+        over = state.gameover()
+        while not over and state.time < state.max_cycles:
+            _issue_both(state, bot0, bot1)
             decisions += 1
-            # an empty order list issues nothing
-            if pa0:
-                state.issue(pa0, 0)
-            if pa1:
-                state.issue(pa1, 1)
             over = state.cycle()
-        else:
-            over = jump_to_next_completion(state)
-        died = len(state.units) < before
-        if on_cycle is not None:
-            on_cycle(state)
+            if on_cycle is not None:
+                on_cycle(state)
+        return GameResult(state.winner(), state.time, decisions, state)
+    # repeat key -> cycle it was seen at; None once a repeat was used (or can't be)
+    seen: dict[tuple, int] | None = {}
+
+    def ask(s: GameState, died: bool, follow_up: bool) -> bool:
+        nonlocal seen, decisions
+        if seen is not None and _all_waiting(s):
+            seen = _skip_periods(s, bot0, bot1, seen, (died, follow_up))
+        decisions += 1
+        _issue_both(s, bot0, bot1)
+        return bot0.needs_next_cycle() or bot1.needs_next_cycle()
+
+    run_skipping(state, ask, died=True, on_cycle=on_cycle)  # the first cycle is asked
     return GameResult(state.winner(), state.time, decisions, state)
+
+
+def _issue_both(state: GameState, bot0: Bot, bot1: Bot) -> None:
+    """Ask both bots on the same state, then issue P0's orders, then P1's (Java's loop)."""
+    pa0 = bot0.get_action(0, state)
+    pa1 = bot1.get_action(1, state)
+    # an empty order list issues nothing
+    if pa0:
+        state.issue(pa0, 0)
+    if pa1:
+        state.issue(pa1, 1)
 
 
 def _skip_periods(

@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 from ..engine import GameState
-from .abstraction import PARKING_DURATION, fill_with_nones
-from .base import Bot, PlayerAction
+from .base import PARKING_DURATION, Bot, PlayerAction, fill_with_nones
 
 __all__ = ["PassiveAI"]
 

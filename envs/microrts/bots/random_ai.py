@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from ..engine import GameState
-from .abstraction import action_usage
+from ..engine import GameState, action_usage
 from .base import PlayerAction, SeededBot, idle_units
 
 __all__ = ["RandomAI"]

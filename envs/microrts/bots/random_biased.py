@@ -8,8 +8,8 @@ from ..engine import (
     TYPE_NONE,
     TYPE_RETURN,
     GameState,
+    action_usage,
 )
-from .abstraction import action_usage
 from .base import PlayerAction, SeededBot, idle_units
 
 __all__ = ["RandomBiasedAI"]

@@ -15,6 +15,10 @@ Names:
 * :class:`GameState`: ``from_map``, ``issue``, ``step``, ``cycle``, ``winner``, ``done``,
   ``legal_actions``, ``can_execute``, ``is_action_allowed``, ``free``, ``unit_at``,
   ``resource_usage``, ``clone``, ``to_map``; :class:`ResourceUsage`; :class:`Assignment`.
+* :func:`action_claim` / :func:`action_usage`: the cell and cost an order claims (the one
+  definition the engine, the bots and the env's action decoding share).
+* :func:`run_skipping`: decision-point stepping, jumping over the cycles in which nobody
+  can act (the bot-vs-bot loop and the env's ``decision_points`` both use it).
 * :class:`AStarPathFinding` (Java-named methods) and the functions
   :func:`astar_first_step` / :func:`astar_distance`.
 * :class:`GameMap`, :func:`parse_map_xml`, :func:`read_map_file`, :func:`map_to_xml`;
@@ -66,6 +70,7 @@ from .actions import (
 from .errors import MapFormatError, MicroRTSError, TraceFormatError
 from .mapfile import GameMap, UnitSpec, map_to_xml, parse_map_xml, read_map_file
 from .pathfinding import AStarPathFinding, astar_distance, astar_first_step
+from .skipping import Ask, run_skipping
 from .state import Assignment, GameState, ResourceUsage, default_max_cycles
 from .trace import (
     ReplayResult,
@@ -99,10 +104,12 @@ from .units import (
     UnitTypeTable,
     make_unit_type_table,
 )
+from .usage import action_claim, action_usage
 
 __all__ = [
     "ACTION_NAMES",
     "AStarPathFinding",
+    "Ask",
     "Assignment",
     "BARRACKS",
     "BASE",
@@ -148,6 +155,8 @@ __all__ = [
     "VERSION_ORIGINAL",
     "VERSION_ORIGINAL_FINETUNED",
     "WORKER",
+    "action_claim",
+    "action_usage",
     "astar_distance",
     "astar_first_step",
     "default_max_cycles",
@@ -158,6 +167,7 @@ __all__ = [
     "read_map_file",
     "read_trace",
     "replay_trace",
+    "run_skipping",
     "trace_to_xml",
     "write_trace",
 ]

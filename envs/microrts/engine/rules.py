@@ -23,6 +23,7 @@ from .actions import (
     UnitAction,
 )
 from .units import Unit
+from .usage import action_claim
 
 __all__ = ["ActionRules"]
 
@@ -169,24 +170,6 @@ class ActionRules:
         out.append(UnitAction(TYPE_NONE, none_duration))
         return out
 
-    def _usage_of(self, unit: Unit, action: UnitAction) -> tuple[int, int]:
-        """(reserved cell or -1, reserved cost) of ``action`` by ``unit``."""
-        t = action.type
-        if t != TYPE_MOVE and t != TYPE_PRODUCE:
-            return -1, 0
-        d = action.parameter
-        pos = unit.x + unit.y * self.width
-        if d == 0:
-            pos -= self.width
-        elif d == 1:
-            pos += 1
-        elif d == 2:
-            pos += self.width
-        elif d == 3:
-            pos -= 1
-        cost = action.unit_type.cost if t == TYPE_PRODUCE else 0  # type: ignore[union-attr]
-        return pos, cost
-
     def is_action_allowed(self, unit: Unit, action: UnitAction) -> bool:
         """Java ``isUnitActionAllowed``: the order fits every pending reservation.
 
@@ -199,7 +182,7 @@ class ActionRules:
             tx, ty = unit.x + DIRECTION_OFFSET_X[d], unit.y + DIRECTION_OFFSET_Y[d]
             if not self.physically_free(tx, ty):
                 return False
-        pos, cost = self._usage_of(unit, action)
+        pos, cost = action_claim(unit, action, self.width)
         if pos != -1 and pos in self._reserved:
             return False
         # Java checks, for every player with pending costs, pending + new <= bank.

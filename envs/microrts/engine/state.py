@@ -37,7 +37,7 @@ from .actions import (
 )
 from .rules import ActionRules
 from .units import CANCEL_ALTERNATING, CANCEL_RANDOM, Unit, UnitTypeTable
-from .usage import Assignment, ResourceUsage
+from .usage import Assignment, ResourceUsage, action_claim
 
 if TYPE_CHECKING:
     from .mapfile import GameMap
@@ -487,7 +487,7 @@ class GameState(ActionRules):
                 continue
             if not self.can_execute(unit, action):
                 action = UnitAction(TYPE_NONE, action.eta(unit))
-            pos, cost = self._usage_of(unit, action)
+            pos, cost = action_claim(unit, action, self.width)
             if pos != -1 or cost:
                 action = self._resolve_conflicts(unit, action, pos, cost)
                 if action.type == TYPE_NONE:

@@ -1,7 +1,10 @@
-"""Reservation records: pending assignments and resource usage (cells and bank).
+"""Reservation records: what an action claims, pending assignments, resource usage.
 
 As in the Java engine, a pending MOVE or PRODUCE reserves its target cell and a PRODUCE
 reserves its cost from issue time until it completes, is cancelled, or its unit dies.
+:func:`action_claim` is the one place that computes those claims: the engine reserves
+with it when issuing, and the bots and the env's action decoding check their proposals
+with :func:`action_usage`, built from it.
 """
 
 from __future__ import annotations
@@ -9,13 +12,40 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING
 
-from .actions import UnitAction
+from .actions import TYPE_MOVE, TYPE_PRODUCE, UnitAction
 from .units import Unit
 
 if TYPE_CHECKING:
     from .state import GameState
 
-__all__ = ["Assignment", "ResourceUsage"]
+__all__ = ["Assignment", "ResourceUsage", "action_claim", "action_usage"]
+
+
+def action_claim(unit: Unit, action: UnitAction, width: int) -> tuple[int, int]:
+    """The cell and cost ``action`` by ``unit`` claims (Java ``UnitAction.resourceUsage``).
+
+    MOVE claims its target cell, PRODUCE its target cell and the produced type's cost;
+    other actions claim nothing. The cell is computed as Java does (``x + y * width``
+    plus the direction's offset, so a direction outside 0..3 claims the unit's own cell).
+
+    Returns:
+        ``(cell index, cost)``; ``(-1, 0)`` when nothing is claimed.
+    """
+    t = action.type
+    if t != TYPE_MOVE and t != TYPE_PRODUCE:
+        return -1, 0
+    d = action.parameter
+    pos = unit.x + unit.y * width
+    if d == 0:  # up
+        pos -= width
+    elif d == 1:  # right
+        pos += 1
+    elif d == 2:  # down
+        pos += width
+    elif d == 3:  # left
+        pos -= 1
+    cost = action.unit_type.cost if t == TYPE_PRODUCE else 0  # type: ignore[union-attr]
+    return pos, cost
 
 
 class Assignment:
@@ -92,3 +122,19 @@ class ResourceUsage:
     def __repr__(self) -> str:
         r0, r1 = self.resources
         return f"ResourceUsage({r0},{r1} positions: {sorted(self.positions)})"
+
+
+def action_usage(state: GameState, unit: Unit, action: UnitAction) -> ResourceUsage:
+    """:func:`action_claim` as a :class:`ResourceUsage` (the cost on the unit's player).
+
+    Bots and the gridnet decoding add these up over a cycle's proposals and keep a
+    proposal only when it is consistent with what is already claimed.
+    """
+    pos, cost = action_claim(unit, action, state.width)
+    if pos == -1:
+        return ResourceUsage()
+    if not cost:
+        return ResourceUsage((pos,))
+    res = [0, 0]
+    res[unit.player] = cost
+    return ResourceUsage((pos,), res)

@@ -18,7 +18,6 @@ from innatecoder.envs.microrts.bots.abstraction import (
     Idle,
     Train,
     find_path_in_range,
-    is_unit_action_allowed,
 )
 from innatecoder.envs.microrts.engine import (
     TYPE_ATTACK_LOCATION,
@@ -121,12 +120,12 @@ def test_unit_action_allowed_follows_java_bank_rule():
     worker = Unit(UTT["Worker"], 0, 0, 1, 1)
     state.add_unit(worker)
     build = UnitAction(TYPE_PRODUCE, 2, unit_type=UTT["Barracks"])
-    assert is_unit_action_allowed(state, worker, build)  # bank 3 < 5, nothing reserved
+    assert state.is_action_allowed(worker, build)  # bank 3 < 5, nothing reserved
     base = Unit(UTT["Base"], 1, 0, 3, 3)
     state.add_unit(base)
     state.issue([(base, UnitAction(TYPE_PRODUCE, 0, unit_type=UTT["Worker"]))], 0)
-    assert not is_unit_action_allowed(state, worker, build)  # 1 reserved + 5 > 3
-    assert is_unit_action_allowed(state, worker, UnitAction(TYPE_MOVE, 1))
+    assert not state.is_action_allowed(worker, build)  # 1 reserved + 5 > 3
+    assert state.is_action_allowed(worker, UnitAction(TYPE_MOVE, 1))
 
 
 def test_idle_and_attack_abstract_actions():

@@ -9,12 +9,8 @@ from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test, see
 
 from innatecoder.envs import microrts
 from innatecoder.envs.microrts.engine import GameState, Unit, make_unit_type_table
-from innatecoder.envs.microrts.env import (
-    action_mask,
-    decode_action,
-    encode_planes,
-    snapshot,
-)
+from innatecoder.envs.microrts.gridnet import action_mask, decode_action, encode_planes
+from innatecoder.envs.microrts.snapshot import snapshot
 
 UTT = make_unit_type_table(2)
 
@@ -125,7 +121,7 @@ def test_decode_drops_clashing_orders_in_cell_order_and_parks_the_rest():
         bad = act.copy()
         bad[0, 1] = 4
         decode_action(s, 0, bad)
-    with pytest.raises(ValueError, match="28 numbers"):
+    with pytest.raises(ValueError, match=r"shape \(28,\) or \(4, 7\)"):
         decode_action(s, 0, np.zeros(5, dtype=np.int64))
     with pytest.raises(TypeError):
         decode_action(s, 0, np.full(28, 0.5))
@@ -186,9 +182,9 @@ def _golden(map_name, p0, p1):
 def test_gym_env_against_bot_reproduces_java(decision_points):
     """A learner parking its units like PassiveAI ends as Java's PassiveAI vs LightRush."""
     g = _golden("basesWorkers8x8", "PassiveAI", "LightRush")
-    e = microrts.parallel_env(
+    e = microrts.single_agent_env(
+        "LightRush",
         map_name="basesWorkers8x8",
-        opponent="LightRush",
         decision_points=decision_points,
         none_duration=10,
     )
@@ -211,8 +207,8 @@ def test_gym_env_passes_gymnasium_checker_and_serves_masks():
     """The single-agent env passes gymnasium's check_env and gives MaskablePPO masks."""
     from gymnasium.utils.env_checker import check_env
 
-    e = microrts.parallel_env(
-        map_name="NoWhereToRun9x8", opponent="WorkerRush", max_cycles=50
+    e = microrts.single_agent_env(
+        "WorkerRush", map_name="NoWhereToRun9x8", max_cycles=50
     )
     check_env(e, skip_render_check=True)
     e.reset(seed=0)
@@ -253,13 +249,98 @@ def test_bad_arguments_are_named():
     with pytest.raises(ValueError, match="render_mode"):
         microrts.parallel_env(render_mode="human")
     with pytest.raises(ValueError, match="unknown bot"):
-        microrts.parallel_env(opponent="Nobody")
+        microrts.single_agent_env(opponent="Nobody")
     with pytest.raises(ValueError, match="max_cycles"):
         microrts.parallel_env(max_cycles=0)
     with pytest.raises(TypeError, match="decision_points must be True or False"):
         microrts.parallel_env(decision_points="yes")
     with pytest.raises(TypeError, match="info_state"):
-        microrts.parallel_env(opponent="WorkerRush", info_state=1)
+        microrts.single_agent_env(opponent="WorkerRush", info_state=1)
+
+
+def _both_forms(**kwargs):
+    """The two-player env and the single-agent env on one map, for the same checks."""
+    return [
+        microrts.parallel_env(**kwargs),
+        microrts.single_agent_env(opponent="WorkerRush", **kwargs),
+    ]
+
+
+def test_reset_takes_numpy_integer_seeds_and_names_bad_ones():
+    """reset(seed=np.int64(3)) equals reset(seed=3); bools, floats, negatives are named."""
+    for e in _both_forms(map_name="basesWorkers8x8"):
+        e.reset(seed=3)
+        a = (
+            e.action_space
+            if isinstance(e, gymnasium.Env)
+            else e.action_space("player_0")
+        )
+        first = a.sample()
+        for seed in (np.int64(3), np.uint16(3), np.int32(3)):
+            e.reset(seed=seed)
+            assert (a.sample() == first).all()
+        for bad in (True, np.bool_(False), 2.0, "3", [3]):
+            with pytest.raises(TypeError, match="seed must be an int or None"):
+                e.reset(seed=bad)
+        with pytest.raises(ValueError, match="seed must be non-negative, got -3"):
+            e.reset(seed=-3)
+
+
+def test_step_takes_only_the_documented_action_shapes():
+    """A flat (H*W*7,) or an (H*W, 7) action is read; a transposed (7, H*W) one is refused."""
+    e = microrts.parallel_env(map_name="basesWorkers8x8")
+    e.reset(seed=0)
+    cells = np.zeros((64, 7), dtype=np.int64)
+    e.step({"player_0": cells, "player_1": cells.reshape(-1)})
+    for shape in ((7, 64), (8, 8, 7)):
+        expected = rf"\(448,\) or \(64, 7\).*got shape \({', '.join(map(str, shape))}\)"
+        with pytest.raises(ValueError, match=expected):
+            e.step({"player_0": np.zeros(shape, np.int64), "player_1": cells})
+    g = microrts.single_agent_env(opponent="PassiveAI", map_name="basesWorkers8x8")
+    g.reset(seed=0)
+    with pytest.raises(ValueError, match=r"got shape \(7, 64\)"):
+        g.step(np.zeros((7, 64), np.int64))
+
+
+def test_step_before_reset_asks_for_reset():
+    """A step before the first reset says reset() must come first, not that the game is over."""
+    for e in _both_forms(map_name="NoWhereToRun9x8"):
+        act = np.zeros(9 * 8 * 7, np.int64)
+        step = (
+            e.step
+            if isinstance(e, gymnasium.Env)
+            else (lambda a, e=e: e.step({"player_0": a, "player_1": a}))
+        )
+        with pytest.raises(
+            RuntimeError, match=r"reset\(\) must be called before step\(\)"
+        ):
+            step(act)
+
+
+def test_step_after_the_end_says_the_game_is_over():
+    """After the last step, another step says the game is over and to call reset()."""
+    for e in _both_forms(map_name="NoWhereToRun9x8", max_cycles=2):
+        e.reset(seed=0)
+        act = np.zeros(9 * 8 * 7, np.int64)
+        step = (
+            e.step
+            if isinstance(e, gymnasium.Env)
+            else (lambda a, e=e: e.step({"player_0": a, "player_1": a}))
+        )
+        step(act)
+        step(act)
+        with pytest.raises(RuntimeError, match=r"the game is over: call reset\(\)"):
+            step(act)
+
+
+def test_parallel_env_points_opponent_users_to_single_agent_env():
+    """parallel_env returns only the two-player env; opponent= names single_agent_env."""
+    e = microrts.parallel_env(map_name="NoWhereToRun9x8")
+    assert isinstance(e, microrts.MicroRTSParallelEnv)
+    with pytest.raises(TypeError, match="single_agent_env"):
+        microrts.parallel_env(map_name="NoWhereToRun9x8", opponent="WorkerRush")
+    g = microrts.single_agent_env(opponent="WorkerRush", map_name="NoWhereToRun9x8")
+    assert isinstance(g, gymnasium.Env) and isinstance(g, microrts.MicroRTSGymEnv)
 
 
 def test_package_import_stays_light():
@@ -313,9 +394,9 @@ def _env_games():
 @pytest.mark.parametrize("game", _env_games(), ids=lambda g: f"{g['p0']}-{g['p1']}")
 def test_bot_through_gridnet_actions_reproduces_java(game, decision_points):
     """A rush bot playing through the env's gridnet actions ends as in Java."""
-    e = microrts.parallel_env(
+    e = microrts.single_agent_env(
+        game["p1"],
         map_name=game["map"],
-        opponent=game["p1"],
         decision_points=decision_points,
         none_duration=10,
         info_action_mask=False,
@@ -334,7 +415,7 @@ def test_bot_through_gridnet_actions_reproduces_java(game, decision_points):
 
 def test_sample_masked_action_draws_only_allowed_values():
     """The vectorised sampler picks, per cell and component, only values the mask allows."""
-    from innatecoder.envs.microrts.env import sample_masked_action
+    from innatecoder.envs.microrts.gridnet import sample_masked_action
 
     e = microrts.parallel_env(map_name="basesWorkers8x8")
     obs, _ = e.reset(seed=0)
