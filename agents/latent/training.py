@@ -26,7 +26,17 @@ import torch
 
 from innatecoder.agents.latent.vae import ProgramVAE, VAEConfig, save_vae
 
-__all__ = ["TrainConfig", "sample_dataset", "reconstruction_accuracy", "train_vae"]
+__all__ = [
+    "HELD_OUT_SHIPPED",
+    "TrainConfig",
+    "sample_dataset",
+    "reconstruction_accuracy",
+    "train_vae",
+]
+
+
+#: Held-out programs written beside the weights (``held_out.txt``) for the tests.
+HELD_OUT_SHIPPED = 500
 
 
 @dataclass(frozen=True)
@@ -136,8 +146,9 @@ def train_vae(
 ) -> dict[str, Any]:
     """Train (or resume training) a VAE into ``out``; return the training record.
 
-    Writes ``out/checkpoint.pt`` after each epoch, then ``out/vae.pt`` (the weights)
-    and ``out/vae.json`` (configs, data sizes, held-out reconstruction accuracy).
+    Writes ``out/checkpoint.pt`` after each epoch, then ``out/vae.pt`` (the weights),
+    ``out/vae.json`` (configs, data sizes, held-out reconstruction accuracy) and
+    ``out/held_out.txt`` (the first held-out programs, LEAPS syntax, one a line).
     """
     from tqdm import tqdm
 
@@ -246,5 +257,7 @@ def train_vae(
         "history": history,
     }
     save_vae(model, out / "vae.pt")
+    held_text = "".join(p.to_leaps() + "\n" for p in held[:HELD_OUT_SHIPPED])
+    (out / "held_out.txt").write_text(held_text)
     (out / "vae.json").write_text(json.dumps(record, indent=2) + "\n")
     return record
