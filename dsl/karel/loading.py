@@ -133,13 +133,17 @@ def read_option_text(path: str | PathLike[str]) -> list[str]:
     Raises:
         FileNotFoundError: no such file.
         IsADirectoryError: the path is a folder.
-        ValueError: the file is binary (a NUL byte) or not UTF-8; the message names it
-            and the offset of the first bad byte.
+        ValueError: the file is binary (a NUL byte), UTF-16 or otherwise not UTF-8; the
+            message names it and the offset of the first bad byte.
     """
     file = Path(path)
     if file.is_dir():
         raise IsADirectoryError(21, "is a folder, not an option file", str(path))
     data = file.read_bytes()
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise ValueError(
+            f"option file {str(path)!r} is UTF-16 text, not UTF-8 (save it as UTF-8)"
+        )
     nul = data.find(b"\0")
     if nul >= 0:
         raise ValueError(

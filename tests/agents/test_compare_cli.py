@@ -2,6 +2,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from innatecoder.agents.cli import main
 
 ENV = "Karel-Harvester-v0"
@@ -89,3 +91,90 @@ def test_karel_compare_rejects_bad_agent_settings_before_running(tmp_path, capsy
     assert main(argv) == 2
     assert "epsilon" in capsys.readouterr().err
     assert not (tmp_path / "runs").exists()
+
+
+def _compare_argv(out, *extra):
+    return ["karel", "compare", "--tasks", "Harvester", "--seeds", "1", "--budget", "5",
+            "--out", str(out), "--no-progress", *extra]  # fmt: skip
+
+
+def test_options_file_with_no_parsable_program_is_refused(tmp_path, capsys):
+    """No program parses: exit 2 naming the file and the first bad lines; nothing runs."""
+    f = tmp_path / "opts.txt"
+    f.write_text("# answers\nnot a program\n\nrun { fly }\n")
+    for agent in ("fm", "ic"):
+        argv = _compare_argv(
+            tmp_path / "out", "--agents", agent, "--options-file", str(f)
+        )
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert str(f) in err and "none of its 2 programs parses" in err
+        assert "line 2:" in err and "line 4:" in err
+    assert not (tmp_path / "out" / "runs").exists()
+
+
+def test_options_file_rejected_lines_are_reported(tmp_path, capsys):
+    """Rejected lines are counted on stderr, the first few with line numbers."""
+    f = tmp_path / "opts.txt"
+    f.write_text("\n".join([GOOD, "bad 1", GOOD, "bad 2", "bad 3", "bad 4"]) + "\n")
+    argv = _compare_argv(tmp_path / "out", "--agents", "fm", "--options-file", str(f))
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert f"options file {f}: 2 programs, 4 lines rejected" in err
+    assert "line 2:" in err and "line 5:" in err and "and 1 more" in err
+    assert "line 6:" not in err
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda p: p.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR"), "binary"),
+        (lambda p: p.write_bytes("run { move }\n".encode("utf-16")), "UTF-16"),
+        (lambda p: p.write_bytes(b"run { move } # caf\xe9\n"), "not UTF-8"),
+        (lambda p: p.mkdir(), "is a folder"),
+        (lambda p: None, "does not exist"),
+    ],
+    ids=["binary", "utf-16", "latin-1", "folder", "missing"],
+)
+def test_unreadable_options_file_is_a_clear_error(tmp_path, capsys, make, message):
+    """Binary, non-UTF-8, folder and missing paths each get their own one-line error."""
+    f = tmp_path / "opts"
+    make(f)
+    argv = _compare_argv(tmp_path / "out", "--agents", "fm", "--options-file", str(f))
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and message in err and str(f) in err
+    assert "Traceback" not in err
+
+
+def test_karel_compare_checks_task_names_before_running(tmp_path, capsys):
+    """Repeated and unknown tasks are exit 2 before any run; the error lists the tasks."""
+    base = ["karel", "compare", "--agents", "shc", "--seeds", "1", "--budget", "5",
+            "--out", str(tmp_path), "--no-progress"]  # fmt: skip
+    assert main([*base, "--tasks", "Harvester,Harvester"]) == 2
+    assert "'Harvester' is listed twice" in capsys.readouterr().err
+    assert main([*base, "--tasks", "Harvester,Seedr"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown task 'Seedr'" in err and "StairClimber" in err and "Seeder" in err
+    assert not (tmp_path / "runs").exists()
+    argv = ["karel", "run", "--task", "Seedr", "--agent", "shc", "--no-progress"]
+    assert main(argv) == 2
+    assert "unknown task 'Seedr'" in capsys.readouterr().err
+
+
+def test_karel_compare_redoes_a_cut_csv(tmp_path, capsys):
+    """A CSV cut mid-line: the rerun names it, redoes the run and prints the true table."""
+    argv = [
+        *_compare_argv(tmp_path, "--agents", "shc", "--param", "shc.k=3"),
+        "--seeds",
+        "2",
+    ]
+    assert main(argv) == 0
+    table = capsys.readouterr().out.split("\n", 1)[1]
+    path = tmp_path / "runs" / "Harvester" / "shc" / "seed_0.csv"
+    path.write_bytes(path.read_bytes()[:-9])
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    assert f"warning: {path}" in captured.err
+    assert "1 runs done (1 redone: damaged files), 1 already finished" in captured.out
+    assert captured.out.split("\n", 1)[1] == table

@@ -1,5 +1,10 @@
 import csv
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -109,24 +114,31 @@ def test_process_pool_gives_same_curves_as_in_process(tmp_path):
         assert strip(read_rows(x.csv_path)) == strip(read_rows(y.csv_path))
 
 
-def test_ray_executor_runs_a_sweep(tmp_path):
-    """With ray installed, a local Ray instance runs the sweep and the files come back."""
-    pytest.importorskip("ray")
-    runs = plan_runs(["Harvester"], [toy()], range(2), 3, str(tmp_path))
-    result = run_sweep(runs, executor="ray", progress=False)
-    assert len(result.ran) == 2 and all(r.csv_path.is_file() for r in runs)
-
-
-def test_ray_executor_without_ray_is_a_clear_error(tmp_path):
-    """Without ray, asking for it names the missing package."""
-    try:
-        import ray  # noqa: F401
-    except ImportError:
-        runs = plan_runs(["Harvester"], [toy()], [0], 3, str(tmp_path))
-        with pytest.raises(ValueError, match="pip install"):
-            run_sweep(runs, executor="ray", progress=False)
+def test_ray_executor_runs_a_sweep_on_a_two_worker_cluster(tmp_path):
+    """A real two-CPU local Ray cluster runs the sweep and the files come back."""
+    if os.environ.get("CI"):
+        import ray  # CI installs the ray extra: a missing ray must fail, not skip
     else:
-        pytest.skip("ray is installed")
+        ray = pytest.importorskip("ray")
+    runs = plan_runs(["Harvester"], [toy()], range(2), 3, str(tmp_path))
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        assert ray.cluster_resources().get("CPU") == 2
+        result = run_sweep(runs, executor="ray", progress=False)
+    finally:
+        ray.shutdown()
+    assert sorted(s.seed for s in result.ran) == [0, 1]
+    for r in runs:
+        assert int(read_rows(r.csv_path)[-1]["evaluations"]) == 3
+    assert [r.seed for r in run_sweep(runs, progress=False).skipped] == [0, 1]
+
+
+def test_ray_executor_without_ray_is_a_clear_error(tmp_path, monkeypatch):
+    """Without ray, asking for it names the missing package."""
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray now raises ImportError
+    runs = plan_runs(["Harvester"], [toy()], [0], 3, str(tmp_path))
+    with pytest.raises(ValueError, match="pip install"):
+        run_sweep(runs, executor="ray", progress=False)
 
 
 def test_bad_sweep_arguments_raise_value_error(tmp_path):
@@ -180,3 +192,151 @@ def test_a_failing_run_does_not_sink_the_sweep(tmp_path, workers):
     assert sorted(s.seed for s in err.value.result.ran) == [0, 2]
     assert runs[0].csv_path.is_file() and runs[2].csv_path.is_file()
     assert not runs[1].csv_path.exists()
+
+
+def _cut_number(text):
+    """Cut inside the last row's steps count (the row loses its last fields)."""
+    head, last = text.rstrip("\r\n").rsplit("\n", 1)
+    evaluations, episodes, steps = last.split(",")[:3]
+    return f"{head}\n{evaluations},{episodes},{steps[:-1]}"
+
+
+CUTS = {
+    "inside a number": _cut_number,
+    "at a row boundary": lambda t: t[: t.rstrip("\r\n").rindex("\n") + 1],
+    "inside the program": lambda t: t.rstrip("\r\n")[:-5],
+}
+
+
+@pytest.mark.parametrize("cut", list(CUTS))
+def test_damaged_csv_is_named_and_the_run_redone(tmp_path, capsys, cut):
+    """A finished run's CSV cut anywhere is reported by path and run again, as before."""
+    runs = plan_runs(["Harvester"], [toy()], range(2), 6, str(tmp_path))
+    run_sweep(runs, progress=False)
+    damaged = runs[0].csv_path
+    good = read_rows(damaged)
+    damaged.write_text(CUTS[cut](damaged.read_text()))
+    assert read_rows(damaged) != good
+    result = run_sweep(runs, progress=False)
+    assert str(damaged) in capsys.readouterr().err
+    assert [r.seed for r, _ in result.redone] == [0]
+    assert [s.seed for s in result.ran] == [0] and len(result.skipped) == 1
+
+    def strip(rows):
+        return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
+
+    assert strip(read_rows(damaged)) == strip(good)
+    assert not run_sweep(runs, progress=False).ran
+
+
+def test_damaged_json_is_named_and_the_run_redone(tmp_path, capsys):
+    """A finished run's JSON cut short is reported by path and the run done again."""
+    runs = plan_runs(["Harvester"], [toy()], [0], 4, str(tmp_path))
+    run_sweep(runs, progress=False)
+    meta = runs[0].meta_path
+    meta.write_text(meta.read_text()[:-30])
+    result = run_sweep(runs, progress=False)
+    assert str(meta) in capsys.readouterr().err
+    assert len(result.ran) == 1 and json.loads(meta.read_text())["summary"]
+
+
+def test_report_names_a_damaged_csv(tmp_path):
+    """write_report on a cut CSV raises a ValueError naming the file and the line."""
+    runs = plan_runs(["Harvester"], [toy()], [0], 6, str(tmp_path))
+    run_sweep(runs, progress=False)
+    path = runs[0].csv_path
+    path.write_text(_cut_number(path.read_text()))
+    with pytest.raises(ValueError, match=r"seed_0\.csv, line \d+: .* fields"):
+        write_report(tmp_path)
+
+
+def test_repeated_or_unknown_names_are_refused_before_any_run(tmp_path):
+    """Repeats and unknown tasks or agents fail in plan_runs, naming the valid ones."""
+    with pytest.raises(ValueError, match="'Harvester' is listed twice"):
+        plan_runs(["Harvester", "Harvester"], [toy()], [0], 3, str(tmp_path))
+    with pytest.raises(ValueError, match="seeds must be distinct"):
+        plan_runs(["Harvester"], [toy()], [0, 0], 3, str(tmp_path))
+    with pytest.raises(ValueError, match="unknown task 'Harvestr'.*Seeder"):
+        plan_runs(["Harvestr"], [toy()], [0], 3, str(tmp_path))
+    with pytest.raises(ValueError, match="unknown agent 'nope'.*shc"):
+        plan_runs(["Harvester"], [AgentSpec("nope")], [0], 3, str(tmp_path))
+    full = plan_runs(["innatecoder.envs:Karel-Seeder-v0"], [toy()], [0], 3, "x")
+    assert full[0].env_id == "innatecoder.envs:Karel-Seeder-v0"
+    assert not (tmp_path / "runs").exists()
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_progress_bar_counts_evaluations_during_runs(tmp_path, capsys, workers):
+    """The bar counts evaluations as runs go (from pool workers too), not finished runs."""
+    import re
+
+    flag = tmp_path / "slow"
+    flag.touch()
+    spec = toy("SlowAgent", "slow", flag=str(flag), delay=0.06)
+    runs = plan_runs(["Harvester"], [spec], range(2), 12, str(tmp_path))
+    run_sweep(runs, workers=workers, progress=True)
+    bar = capsys.readouterr().err
+    counts = {int(n) for n in re.findall(r"\| *(\d+)/24 \[", bar)}
+    assert "eval/s" in bar and counts & set(range(1, 12)), bar
+    assert max(counts) == 24
+
+
+def test_sigint_stops_a_pool_sweep_and_the_rerun_resumes(tmp_path):
+    """One SIGINT: no run starts after it, workers end, exit 130 says rerun; rerun resumes."""
+    flag = tmp_path / "slow"
+    flag.touch()
+    out = tmp_path / "out"
+    folder = out / "runs" / "Harvester" / "SlowAgent"
+    name, params = (
+        f"{TOY}:SlowAgent",
+        [f"SlowAgent.flag={flag}", "SlowAgent.delay=0.15"],
+    )
+    argv = [
+        sys.executable, "-m", "innatecoder.agents", "karel", "compare",
+        "--tasks", "Harvester", "--agents", name, "--param", params[0],
+        "--param", params[1], "--seeds", "6", "--budget", "10", "--workers", "2",
+        "--out", str(out), "--no-progress",
+    ]  # fmt: skip
+
+    def seeds(pattern):
+        return {p.name.split(".")[0] for p in folder.glob(pattern)}
+
+    proc = subprocess.Popen(
+        argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:  # interrupt with runs finished and two in flight
+        while not seeds("seed_*.json") or len(seeds("seed_*.part.csv")) < 2:
+            assert proc.poll() is None, proc.communicate()
+            time.sleep(0.02)
+        started = seeds("seed_*.csv")
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert "rerun the same sweep to resume" in err and "Traceback" not in err
+    assert seeds("seed_*.csv") == started and len(started) < 6
+    time.sleep(0.3)  # the ended workers write nothing more
+    assert seeds("seed_*.csv") == started
+    kept = seeds("seed_*.json")
+    flag.unlink()
+    runs = plan_runs(["Harvester"], agent_specs([name], params), range(6), 10, str(out))
+    result = run_sweep(runs, progress=False)
+    assert {f"seed_{r.seed}" for r in result.skipped} == kept
+    assert len(result.ran) == 6 - len(kept) and seeds("seed_*.json") == seeds("*")
+
+
+def test_plot_says_what_the_shaded_band_is(tmp_path):
+    """The figure's caption and the PNG's description name the 95% confidence band."""
+    from PIL import Image
+
+    from innatecoder.agents.harness.report import curves_figure
+
+    run_sweep(
+        plan_runs(["Harvester"], [toy()], range(2), 3, str(tmp_path)), progress=False
+    )
+    fig = curves_figure(load_curves(tmp_path))
+    texts = " ".join(t.get_text() for t in fig.texts)
+    assert "95% confidence interval" in texts.replace("\n", " ")
+    (png,) = write_report(tmp_path)[1]
+    assert "95% confidence interval" in Image.open(png).text["Description"]
