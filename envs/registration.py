@@ -1,8 +1,11 @@
 """The table of every registered Karel id, and the loop that registers it.
 
-``gymnasium.make("Karel-Seeder-v0")`` works once :mod:`innatecoder.envs` is imported;
+``gymnasium.make("Karel-Seeder-v0")`` works once :mod:`innatecoder.envs` is imported
+(``import innatecoder.envs``, or ``gym.register_envs(innatecoder.envs)``, Gymnasium's
+idiom for an import made only for its registrations: Gymnasium 1.x loads no plugins);
 ``gymnasium.make("innatecoder.envs:Karel-Seeder-v0")`` imports it by itself (the form
-to use in subprocess vector-env workers).
+to use in subprocess vector-env workers). This table is the one list of Karel tasks:
+``TASK_NAMES``, the tasks package's exports and the demo programs derive from it.
 """
 
 from __future__ import annotations

@@ -45,9 +45,14 @@ class TwoWorkerRanged(AbstractionLayerAI):
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--map", default="basesWorkers16x16A")
-    parser.add_argument("--max-cycles", type=int, default=None)
+    parser = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    parser.add_argument("--map", default="basesWorkers16x16A", help="map name or file")
+    parser.add_argument(
+        "--max-cycles", type=int, default=None, help="cycle limit (None: the map's)"
+    )
     args = parser.parse_args()
     game_map = load_map(args.map)
     print(f"TwoWorkerRanged on {game_map.name}")

@@ -6,7 +6,10 @@ script runs it head to head with SHC through the same harness ``karel compare`` 
 ``innatecoder karel compare --agents shc,examples/third_party_agent.py:RandomProgramSearch``
 does the same from the command line.
 
-    python examples/third_party_agent.py --budget 200 --seeds 2 --out /tmp/third_party
+    python examples/third_party_agent.py --budget 200 --seeds 2
+
+Results go to ``runs/third_party/`` (``runs/`` is ignored by git) unless ``--out``
+names another folder.
 """
 
 from __future__ import annotations
@@ -53,13 +56,18 @@ class RandomProgramSearch:
 def main() -> None:
     from innatecoder.agents.harness import AgentSpec, plan_runs, run_sweep, write_report
 
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p = argparse.ArgumentParser(
+        description=__doc__.split("\n")[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     p.add_argument(
         "--budget", type=int, default=200, help="program evaluations per run"
     )
-    p.add_argument("--seeds", type=int, default=2)
-    p.add_argument("--tasks", default="Harvester")
-    p.add_argument("--out", default="third_party_out")
+    p.add_argument("--seeds", type=int, default=2, help="runs per agent (seeds 0..N-1)")
+    p.add_argument("--tasks", default="Harvester", help="comma-separated Karel tasks")
+    p.add_argument(
+        "--out", default="runs/third_party", help="folder for runs, table and plots"
+    )
     args = p.parse_args()
     agents = [
         AgentSpec(f"{__file__}:RandomProgramSearch", label="random"),
