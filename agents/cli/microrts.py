@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 from typing import Any
 
 __all__ = ["add_parser"]
@@ -36,7 +37,12 @@ def add_parser(groups: Any) -> None:
         help="draw limit (default: by map height)",
     )
     play.add_argument("--seed", type=int, default=0, help="seed of random bots")
-    play.add_argument("--gif", default=None, help="save the game as an animated GIF")
+    play.add_argument(
+        "--gif",
+        default=None,
+        metavar="FILE",
+        help="save the game as an animated GIF (with a cycle counter and colour legend)",
+    )
     play.add_argument(
         "--gif-every", type=int, default=2, help="one GIF frame per N cycles"
     )
@@ -64,6 +70,26 @@ def _fail(msg: str) -> int:
     return 2
 
 
+def _gif_path_problem(path: str) -> str | None:
+    """Why ``path`` cannot take the GIF, checked before the game is played; or None."""
+    p = Path(path)
+    if p.is_dir():
+        return f"--gif {path!r} is a directory; give a file name such as {str(p / 'game.gif')!r}"
+    parent = p.parent
+    if not parent.is_dir():
+        return f"--gif {path!r}: the folder {str(parent)!r} does not exist"
+    return None
+
+
+def _ending(winner: int, state: Any) -> str:
+    """How the game ended: ``elimination``, ``cycle limit`` or ``mutual elimination``."""
+    if winner >= 0:
+        return "elimination"
+    if state.unit_count(0) == 0 and state.unit_count(1) == 0:
+        return "mutual elimination"
+    return "cycle limit"
+
+
 def _play(args: argparse.Namespace) -> int:
     from innatecoder.envs.microrts.bots import make_bot, play_game
     from innatecoder.envs.microrts.engine import (
@@ -77,6 +103,8 @@ def _play(args: argparse.Namespace) -> int:
         return _fail(f"--max-cycles must be positive, got {args.max_cycles}")
     if args.gif_every < 1:
         return _fail(f"--gif-every must be positive, got {args.gif_every}")
+    if args.gif is not None and (problem := _gif_path_problem(args.gif)):
+        return _fail(problem)
     try:
         game_map = load_map(args.map)
         bot0 = make_bot(args.p0, seed=args.seed)
@@ -89,15 +117,16 @@ def _play(args: argparse.Namespace) -> int:
     frames = []
     hook = None
     if args.gif:
-        from innatecoder.envs.microrts.rendering import render_rgb
+        from innatecoder.envs.microrts.rendering import render_frame
 
-        frames.append(render_rgb(state))
+        names = (bot0.name, bot1.name)
+        frames.append(render_frame(state, names=names))
         last = [0]
 
         def hook(s: GameState) -> None:
             if s.time - last[0] >= args.gif_every or s.done:
                 last[0] = s.time
-                frames.append(render_rgb(s))
+                frames.append(render_frame(s, names=names))
 
     skip = not args.no_skip and not args.gif  # a GIF wants evenly spaced frames
     result = play_game(state, bot0, bot1, skip=skip, on_cycle=hook)
@@ -113,12 +142,13 @@ def _play(args: argparse.Namespace) -> int:
         }
         for u in state.units
     ]
+    gif_frames = 0
     if args.gif:
         from innatecoder.envs.microrts.rendering import save_gif
 
         try:
-            save_gif(frames, args.gif)
-        except OSError as exc:
+            gif_frames = save_gif(frames, args.gif)
+        except (OSError, ValueError) as exc:
             return _fail(f"cannot write {args.gif}: {exc}")
     out = {
         "map": game_map.name or str(args.map),
@@ -127,22 +157,29 @@ def _play(args: argparse.Namespace) -> int:
         "utt_version": args.utt_version,
         "max_cycles": state.max_cycles,
         "winner": result.winner,
+        "end": _ending(result.winner, state),
         "cycles": result.cycles,
         "banks": list(state.banks),
         "units": units,
     }
     if args.gif:
         out["gif"] = args.gif
+        out["gif_frames"] = gif_frames
     if args.json:
         print(json.dumps(out))
     else:
-        who = (
-            "draw"
-            if result.winner < 0
-            else f"player {result.winner} ({out[f'p{result.winner}']})"
-        )
+        if result.winner >= 0:
+            who = f"player {result.winner} ({out[f'p{result.winner}']}) wins"
+            why = ""
+        elif out["end"] == "cycle limit":
+            who = "draw"
+            why = " (cycle limit reached; both players still have units)"
+        else:
+            who = "draw"
+            why = " (neither player has units left)"
         print(
-            f"{out['p0']} vs {out['p1']} on {out['map']}: {who} after {result.cycles} cycles"
+            f"{out['p0']} vs {out['p1']} on {out['map']}: {who} after "
+            f"{result.cycles} cycles{why}"
         )
         print(f"banks {state.banks[0]} / {state.banks[1]}; {len(units)} units left:")
         for u in units:
@@ -151,7 +188,9 @@ def _play(args: argparse.Namespace) -> int:
                 f"hp={u['hp']} resources={u['resources']}"
             )
         if args.gif:
-            print(f"GIF: {args.gif} ({len(frames)} frames)")
+            print(
+                f"GIF: {args.gif} ({gif_frames} frames, one per {args.gif_every} cycles)"
+            )
     return 0
 
 

@@ -4,18 +4,22 @@ The RGB picture draws one ``cell x cell`` square per map cell: walls grey, resou
 green (with their remaining amount as a bar), buildings as filled squares and mobile
 units as discs, blue for player 0 and red for player 1; a bar along the top of each unit
 shows its hit points, a yellow dot a worker's load, and a white outline a busy unit.
+:func:`render_frame` adds a strip under the map with the cycle counter and a legend of
+the players' colours (what a GIF of a game needs to be read on its own); the text is
+drawn with Pillow's built-in font.
 """
 
 from __future__ import annotations
 
 import os
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
 from .engine import GameState
 
-__all__ = ["render_rgb", "render_ansi", "save_gif", "PLAYER_COLORS"]
+__all__ = ["render_rgb", "render_frame", "render_ansi", "save_gif", "PLAYER_COLORS"]
 
 PLAYER_COLORS = ((66, 135, 245), (235, 64, 52))
 _BG = (24, 24, 24)
@@ -26,6 +30,10 @@ _HP = (255, 255, 255)
 _HP_BACK = (80, 0, 0)
 _LOAD = (250, 215, 40)
 _BUSY = (230, 230, 230)
+_TEXT = (225, 225, 225)
+_FONT_SIZE = 11
+_LINE = 14  # pixels per text line of the strip
+_MIN_WIDTH = 144  # narrow maps get a wider strip, so the legend stays readable
 _RADIUS = {"Worker": 0.26, "Light": 0.32, "Heavy": 0.42, "Ranged": 0.32}
 _LETTERS = {
     "Resource": "R",
@@ -97,6 +105,70 @@ def render_rgb(state: GameState, cell: int = 16) -> np.ndarray:
     return img
 
 
+def _font() -> Any:
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=_FONT_SIZE)
+    except (TypeError, ImportError, OSError):  # Pillow without FreeType: bitmap font
+        return ImageFont.load_default()
+
+
+def _fit(draw: Any, text: str, font: Any, width: int) -> str:
+    """``text``, cut short with ``...`` until it fits ``width`` pixels."""
+    if draw.textlength(text, font=font) <= width:
+        return text
+    while text and draw.textlength(text + "...", font=font) > width:
+        text = text[:-1]
+    return text + "..."
+
+
+def render_frame(
+    state: GameState, cell: int = 16, names: Sequence[str] | None = None
+) -> np.ndarray:
+    """The map picture (:func:`render_rgb`) above a strip that says when and who is who.
+
+    The strip holds ``cycle T / MAX`` and one line per player: a square of the
+    player's colour, then ``P0`` or ``P1`` and the player's name when ``names`` is given.
+    Maps narrower than 144 pixels are centred on a strip that wide.
+
+    Args:
+        state: The game.
+        cell: Pixels per map cell (at least 6).
+        names: Optional names of player 0 and player 1 (bot names, say).
+    """
+    from PIL import Image, ImageDraw
+
+    if names is not None and len(names) != 2:
+        raise ValueError(
+            f"names must hold two names (player 0, player 1), got {names!r}"
+        )
+    board = render_rgb(state, cell)
+    h, w = board.shape[:2]
+    width = max(w, _MIN_WIDTH)
+    img = np.empty((h + 3 * _LINE + 6, width, 3), dtype=np.uint8)
+    img[:] = _BG
+    left = (width - w) // 2
+    img[:h, left : left + w] = board
+    picture = Image.fromarray(img, "RGB")
+    draw = ImageDraw.Draw(picture)
+    font = _font()
+    y = h + 3
+    draw.text((4, y), f"cycle {state.time} / {state.max_cycles}", fill=_TEXT, font=font)
+    box = _LINE - 5
+    for p in (0, 1):
+        y += _LINE
+        draw.rectangle((4, y + 2, 4 + box, y + 2 + box), fill=PLAYER_COLORS[p])
+        label = f"P{p}" if names is None else f"P{p} {names[p]}"
+        draw.text(
+            (8 + box, y),
+            _fit(draw, label, font, width - 12 - box),
+            fill=_TEXT,
+            font=font,
+        )
+    return np.asarray(picture, dtype=np.uint8).copy()
+
+
 def render_ansi(state: GameState) -> str:
     """A text picture: a header line, then one row of characters per map row.
 
@@ -129,8 +201,12 @@ def save_gif(
         path: Output file.
         fps: Frames per second.
 
+    Pillow stores a frame identical to the one before it as a longer showing of that
+    frame (the animation's timing is kept), so the file may hold fewer frames than
+    given; :func:`render_frame` pictures all differ (their cycle counters do).
+
     Returns:
-        How many frames were written.
+        How many frames the written file holds (read back from it).
 
     Raises:
         ValueError: No frames, frames of different sizes, or a bad ``fps``.
@@ -157,10 +233,12 @@ def save_gif(
     duration = max(20, int(round(1000.0 / fps)))
     images[0].save(
         os.fspath(path),
+        format="GIF",
         save_all=True,
         append_images=images[1:],
         duration=duration,
         loop=0,
         optimize=False,
     )
-    return len(images)
+    with Image.open(os.fspath(path)) as written:
+        return int(getattr(written, "n_frames", 1))

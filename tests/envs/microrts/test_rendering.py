@@ -12,6 +12,7 @@ from innatecoder.envs.microrts.maps import load_map
 from innatecoder.envs.microrts.rendering import (
     PLAYER_COLORS,
     render_ansi,
+    render_frame,
     render_rgb,
     save_gif,
 )
@@ -59,6 +60,37 @@ def test_save_gif_round_trip(tmp_path):
         save_gif([], out)
     with pytest.raises(ValueError, match="one size"):
         save_gif([frames[0], frames[0][:64]], out)
+
+
+def test_save_gif_counts_the_frames_in_the_file(tmp_path):
+    """Identical neighbours are merged by Pillow; the returned count is the file's."""
+    a = render_rgb(_state())
+    b = a.copy()
+    b[:8, :8] = 255
+    out = tmp_path / "game"  # no suffix: still written as a GIF
+    assert save_gif([a, a, a, b, b], out, fps=10) == 2
+    with Image.open(out) as im:
+        assert im.format == "GIF" and im.n_frames == 2
+
+
+def test_frame_strip_has_counter_and_legend():
+    """render_frame adds a strip with the cycle counter and both players' colours."""
+    s = _state()
+    first = render_frame(s, names=("WorkerRush", "LightRush"))
+    assert first.dtype == np.uint8 and first.shape == (8 * 16 + 48, 144, 3)
+    board = render_rgb(s)
+    assert (first[:128, 8:136] == board).all()
+    strip = first[128:].reshape(-1, 3)
+    for colour in PLAYER_COLORS:
+        assert (strip == colour).all(axis=1).sum() >= 25  # a legend square
+    s.cycle()
+    later = render_frame(s, names=("WorkerRush", "LightRush"))
+    assert (later[:128] == first[:128]).all()  # nothing moved in one idle cycle
+    assert (later[128 : 128 + 16] != first[128 : 128 + 16]).any()  # the counter did
+    big = render_frame(_state("BWDistantResources32x32"), cell=8)
+    assert big.shape == (256 + 48, 256, 3)
+    with pytest.raises(ValueError, match="two names"):
+        render_frame(s, names=("only one",))
 
 
 def test_env_render_modes():
