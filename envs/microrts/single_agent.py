@@ -25,11 +25,10 @@ __all__ = ["MicroRTSGymEnv", "single_agent_env"]
 class MicroRTSGymEnv(gymnasium.Env):
     """One learner against a scripted bot (a plain Gymnasium env).
 
-    Same observation, action and reward as one agent of
-    :class:`~.env.MicroRTSParallelEnv`.
-    The bot sees the same state and is asked every cycle like the learner, so its play
-    is exactly the Java bot's; ``action_masks()`` gives the flat boolean mask for
-    sb3-contrib's MaskablePPO.
+    Same observation, action and reward as one agent of the two-player
+    :class:`~.env.MicroRTSParallelEnv`. The bot sees the same state and is asked every
+    cycle like the learner, so its play is exactly the Java bot's; ``action_masks()``
+    gives the flat boolean mask for sb3-contrib's MaskablePPO.
 
     Args:
         opponent: A bot name (see :func:`~innatecoder.envs.microrts.bots.make_bot`) or a

@@ -192,6 +192,21 @@ def test_make_bot_names_and_errors():
         make_bot(3)  # type: ignore[arg-type]
 
 
+def test_every_bot_is_built_the_same_way_and_make_bot_passes_the_seed():
+    """Each bot class takes seed=; make_bot's seed gives the random bots their games."""
+    for cls in BOTS.values():
+        assert type(cls(seed=5)) is cls
+    state = GameState.from_map(load_map("basesWorkers8x8"), UTT, max_cycles=300)
+
+    def final(bot):
+        s = state.clone()
+        r = play_game(s, bot, PassiveAI(), skip=True)
+        return r.cycles, [(u.id, u.x, u.y, u.hp) for u in s.units]
+
+    for name, cls in (("RandomAI", RandomAI), ("RandomBiasedAI", RandomBiasedAI)):
+        assert final(make_bot(name, seed=3)) == final(cls(seed=3))
+
+
 def test_play_game_rejects_bad_arguments():
     """play_game names a wrong state or bot argument."""
     state = GameState.from_map(load_map("basesWorkers8x8"), UTT)

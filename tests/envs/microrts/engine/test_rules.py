@@ -529,6 +529,29 @@ def test_resource_usage_and_allowed_checks():
     assert gs.is_action_allowed(w, UnitAction.move(DOWN))
 
 
+def test_action_usage_is_what_issuing_reserves():
+    """action_usage names the cell and cost an order reserves once issued (every direction)."""
+    from innatecoder.envs.microrts.engine import action_usage
+
+    for d in (UP, RIGHT, DOWN, LEFT):
+        gs, (worker, base) = build(
+            [("Worker", 0, 2, 2), ("Base", 0, 4, 4)], banks=(20, 0)
+        )
+        for unit, order in (
+            (worker, UnitAction.move(d)),
+            (base, UnitAction.produce(d, gs.utt["Worker"])),
+        ):
+            claim = action_usage(gs, unit, order)
+            before = gs.resource_usage()
+            gs.issue([(unit, order)], 0)
+            after = gs.resource_usage()
+            assert after.positions - before.positions == claim.positions
+            assert [
+                a - b for a, b in zip(after.resources, before.resources, strict=True)
+            ] == (claim.resources)
+    assert action_usage(gs, worker, UnitAction.none(5)).positions == set()
+
+
 # ---------------------------------------------------------------- game end and limits
 def test_winner_and_gameover():
     """Over when at most one player owns units; buildings count, resources do not."""
