@@ -10,6 +10,7 @@ records scored on the 16 task seeds, checkpoints, and a ``Policy`` with ``reset`
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -110,7 +111,9 @@ class SB3Trainer:
         target_return: Stop once the measured return reaches this.
         measure: Scores a model on the evaluation seeds.
         eval_interval: Env steps between measurements.
-        checkpoint_dir: Folder for ``model.zip`` and ``state.json`` (None: none).
+        checkpoint_dir: Root folder of the checkpoints (None: none); a run writes
+            ``model.zip``, ``best.zip`` and ``state.json`` in ``<env id>-seed<seed>/``
+            there, so one folder serves a whole sweep.
         steps_of: Env steps one vector-env step took (HPRL's steps run whole programs).
     """
 
@@ -132,7 +135,10 @@ class SB3Trainer:
         self.monitor = RunMonitor(episode_budget(b), callback, self.info, target_return)
         self.measure = measure
         self.eval_interval = eval_interval
-        self.checkpoint_dir = None if checkpoint_dir is None else Path(checkpoint_dir)
+        self.checkpoint_dir = None
+        if checkpoint_dir is not None:
+            run = re.sub(r"[^\w.-]", "_", f"{self.info.env_id}-seed{self.info.seed}")
+            self.checkpoint_dir = Path(checkpoint_dir) / run
         self.steps_of = steps_of
         self.best_params: Any = None
 
@@ -285,8 +291,10 @@ class PPO:
         seeds: Initial states of the curve's scores.
         make_kwargs: Passed to ``gymnasium.make``.
         target_return: Stop once a score reaches this (``None``: never).
-        checkpoint_dir: Write ``model.zip``/``state.json`` here at every curve point and
-            resume from them when ``learn`` is called again with the same run.
+        checkpoint_dir: Root folder of checkpoints: each run writes one in
+            ``<env id>-seed<seed>/`` at every curve point and ``learn`` resumes from it
+            when called again for the same run (``--param ppo.checkpoint_dir=DIR``
+            in ``karel compare``).
     """
 
     name = "PPO"

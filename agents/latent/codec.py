@@ -181,8 +181,13 @@ class ProgramCodec:
             state.push(t)
         return tokens, limits
 
-    def decode(self, tokens: Sequence[int]) -> Node:
+    def decode(self, tokens: Sequence[int], check: bool = True) -> Node:
         """The tree a complete pre-order token sequence spells.
+
+        Args:
+            tokens: Production ids in pre-order.
+            check: Verify each child against its slot (a masked decode may skip it:
+                the mask already allowed only what the slot takes).
 
         Raises:
             ValueError: the sequence is not one whole program.
@@ -201,7 +206,7 @@ class ProgramCodec:
             p: Production = prods[t]
             pos += 1
             kids = tuple(build() for _ in p.slots)
-            return make(p, kids)
+            return make(p, kids, check=check)
 
         tree = build()
         if pos != len(tokens):

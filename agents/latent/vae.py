@@ -201,7 +201,7 @@ class ProgramVAE(nn.Module):
                 break
         if live:  # unreachable: the length cap closes every program in time
             raise AssertionError("decoding ran past max_length")
-        return [self.codec.decode(s.out) for s in states]
+        return [self.codec.decode(s.out, check=False) for s in states]
 
 
 def save_vae(
