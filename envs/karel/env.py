@@ -122,7 +122,7 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
         ``options={"task_seed": s}`` picks a layout without reseeding ``np_random``;
         any other key is a ``ValueError`` (a misspelt option must not go unnoticed).
         """
-        if options:
+        if options and (len(options) > 1 or "task_seed" not in options):
             unknown = sorted(str(k) for k in options if k not in RESET_OPTIONS)
             if unknown:
                 raise ValueError(
