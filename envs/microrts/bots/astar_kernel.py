@@ -17,10 +17,21 @@ walk back along parents).
 
 The compiled loop (numba, the ``fast`` extra) gives the same answers, cell for cell;
 it is used when numba imports, unless ``INNATECODER_NO_JIT=1`` is set.
+
+The compiled code is cached on disk, but never inside the installed package: numba's
+``cache=True`` writes to ``__pycache__`` beside this file first, and such a folder, which
+pip does not know of, outlives an uninstall and then shadows a later editable install.
+The cache goes to ``NUMBA_CACHE_DIR`` when the user has set it, else to the user cache
+folder (``~/.cache/innatecoder/numba`` on Linux); the choice is made for this function
+alone, not through numba's global settings. Compiling takes about 2 s of CPU and loading
+the cache about 0.5 s (see ``docs/microrts-engine.md``), so the cache is worth keeping.
+Where no cache folder can be written (or numba's cache classes have changed), the kernel
+is compiled in each process without one.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import warnings
 from collections.abc import Callable
@@ -33,6 +44,7 @@ __all__ = [
     "bucket_astar_python",
     "bucket_astar_compiled",
     "compiled_kernel",
+    "kernel_cache_dir",
 ]
 
 
@@ -187,26 +199,103 @@ def compiled_kernel() -> Callable | None:
                 import numba
             except ImportError:
                 return None
-            error: Exception | None = None
-            # an install folder numba cannot write to refuses the on-disk cache
-            for cache in (True, False):
-                try:
-                    _compiled = _compile(numba, cache)
-                    break
-                except Exception as exc:  # broken numba/LLVM: stay in Python
-                    error = exc
-            else:
+            try:
+                _compiled = _compile_with_fallback(numba)
+            except Exception as exc:  # broken numba/LLVM: stay in Python
                 warnings.warn(
-                    f"compiling the A* search failed ({error}); using Python",
+                    f"compiling the A* search failed ({exc}); using Python",
                     RuntimeWarning,
                     stacklevel=2,
                 )
     return _compiled
 
 
+def _compile_with_fallback(numba: Any) -> Callable:
+    """Compile with the on-disk cache, else in memory only; raises the last error.
+
+    A cache folder that cannot be written, or numba cache classes that are not as
+    expected, leave the in-memory compile.
+    """
+    error: Exception | None = None
+    for cache in (True, False):
+        try:
+            return _compile(numba, cache)
+        except Exception as exc:
+            error = exc
+    assert error is not None
+    raise error
+
+
+def kernel_cache_dir(numba: Any) -> str:
+    """The folder that holds the compiled kernel's on-disk cache.
+
+    ``NUMBA_CACHE_DIR`` when the user set one, else the user cache folder; a subfolder
+    per copy of this source file, so two installs do not overwrite each other's cache.
+    """
+    source = os.path.dirname(os.path.abspath(__file__))
+    tag = "astar_kernel_" + hashlib.sha1(source.encode()).hexdigest()[:16]
+    user_dir = getattr(numba.config, "CACHE_DIR", "")
+    if user_dir:
+        return os.path.join(user_dir, "innatecoder", tag)
+    try:
+        from numba.misc.appdirs import AppDirs
+
+        root = AppDirs("innatecoder", appauthor=False).user_cache_dir
+    except (ImportError, AttributeError):
+        root = os.path.join(os.path.expanduser("~"), ".cache", "innatecoder")
+    return os.path.join(root, "numba", tag)
+
+
+def _function_cache(numba: Any, py_func: Callable) -> Any:
+    """A numba function cache for ``py_func`` kept in :func:`kernel_cache_dir`.
+
+    Built on numba's own cache classes with a locator of ours in place of numba's
+    list (whose first choice is the source folder). Raises when numba's classes are not
+    as expected or the folder cannot be written; the caller then compiles without one.
+    """
+    from numba.core import caching
+
+    path = kernel_cache_dir(numba)
+    source_file = os.path.abspath(__file__)
+
+    class Locator(caching._CacheLocator):
+        def __init__(self, func: Callable, py_file: str) -> None:
+            self._lineno = func.__code__.co_firstlineno
+
+        def get_cache_path(self) -> str:
+            return path
+
+        def get_source_stamp(self) -> Any:
+            with open(source_file, "rb") as f:
+                return hashlib.sha256(f.read()).hexdigest()
+
+        def get_disambiguator(self) -> str:
+            return str(self._lineno)
+
+        @classmethod
+        def from_function(cls, func: Callable, py_file: str) -> Any:
+            locator = cls(func, py_file)
+            locator.ensure_cache_path()  # OSError when it cannot be written
+            return locator
+
+    class Impl(caching.CompileResultCacheImpl):
+        _locator_classes = [Locator]
+
+    class Cache(caching.FunctionCache):
+        _impl_class = Impl
+
+    return Cache(py_func)
+
+
 def _compile(numba: Any, cache: bool) -> Callable:
-    """Compile the kernel now and check one answer (3x3 padded map, target right)."""
-    kernel = numba.njit(cache=cache, nogil=True)(_kernel)
+    """Compile the kernel now and check one answer (3x3 padded map, target right).
+
+    With ``cache``, the compiled code is read from / written to :func:`kernel_cache_dir`.
+    """
+    kernel = numba.njit(nogil=True)(_kernel)
+    if cache:
+        # numba's per-dispatcher cache slot (what cache=True fills with its own locators)
+        kernel._cache = _function_cache(numba, kernel.py_func)
     probe = np.ones(9, dtype=np.uint8)
     probe[4] = probe[5] = 0
     if kernel(probe, 3, 4, 2, 1, 0)[0] != 1:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import random
 import subprocess
 import sys
@@ -118,3 +119,69 @@ def test_a_failing_compile_falls_back_to_python_with_a_warning(monkeypatch):
     pb[4] = pb[5] = 0
     assert astar_kernel.bucket_astar(pb, 3, 4, 2, 1, 0)[0] == 1
     assert astar_kernel._chosen is astar_kernel.bucket_astar_python
+
+
+_CACHE_PROBE = (
+    "import json\n"
+    "from innatecoder.envs.microrts.bots import astar_kernel as k\n"
+    "kernel = k.compiled_kernel()\n"
+    "stats = kernel.stats\n"
+    "print(json.dumps([stats.cache_path, sum(stats.cache_hits.values())]))\n"
+)
+
+
+def _probe(env: dict[str, str]) -> tuple[str, int]:
+    out = subprocess.run(
+        [sys.executable, "-c", _CACHE_PROBE],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
+    )
+    path, hits = json.loads(out.stdout.splitlines()[-1])
+    return path, hits
+
+
+@needs_numba
+def test_compiled_kernel_is_cached_outside_the_package(tmp_path):
+    """The numba cache lands in the user cache folder, is reused, and never in the package."""
+    package = Path(astar_kernel.__file__).resolve().parent
+    env = {
+        "PATH": "",
+        "HOME": str(tmp_path / "home"),
+        "XDG_CACHE_HOME": str(tmp_path / "cache"),
+        "PYTHONDONTWRITEBYTECODE": "1",
+        **{k: v for k, v in os.environ.items() if k == "PYTHONPATH"},
+    }
+    path, hits = _probe(env)
+    assert Path(path).is_relative_to(tmp_path / "cache" / "innatecoder")
+    assert not Path(path).resolve().is_relative_to(package)
+    assert any(Path(path).glob("*.nbi")) and hits == 0
+    assert _probe(env) == (path, 1)  # the second process loads what the first wrote
+
+
+@needs_numba
+def test_kernel_cache_dir_follows_numba_cache_dir(monkeypatch, tmp_path):
+    """A NUMBA_CACHE_DIR set by the user is where the kernel's cache goes."""
+    import numba
+
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
+    path = Path(astar_kernel.kernel_cache_dir(numba))
+    assert path.is_relative_to(tmp_path / "innatecoder")
+    monkeypatch.setattr(numba.config, "CACHE_DIR", "")
+    assert not Path(astar_kernel.kernel_cache_dir(numba)).is_relative_to(tmp_path)
+
+
+@needs_numba
+def test_unwritable_cache_folder_compiles_without_cache(monkeypatch, tmp_path):
+    """A cache folder that cannot be made leaves a working kernel compiled in memory."""
+    import numba
+
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(blocker))
+    kernel = astar_kernel._compile_with_fallback(numba)
+    assert kernel.stats.cache_path is None
+    probe = __import__("numpy").ones(9, dtype="uint8")
+    probe[4] = probe[5] = 0
+    assert kernel(probe, 3, 4, 2, 1, 0)[0] == 1
