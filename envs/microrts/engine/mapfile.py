@@ -36,6 +36,7 @@ from .errors import MapFormatError, MicroRTSError
 
 __all__ = [
     "MAX_MAP_CELLS",
+    "MAX_MAP_BYTES",
     "JAVA_INT_MAX",
     "JAVA_LONG_MAX",
     "java_int",
@@ -56,6 +57,9 @@ UNIT_TAG = "rts.units.Unit"
 #: engine has no bound short of its int arrays; this one keeps a tiny file from asking
 #: for gigabytes.
 MAX_MAP_CELLS = 1 << 20
+#: Largest map file read: room for a MAX_MAP_CELLS map with a unit in every cell (about
+#: 130 bytes each); official map files are a few KB.
+MAX_MAP_BYTES = 256 * 1024 * 1024
 JAVA_INT_MAX = 2**31 - 1
 JAVA_LONG_MAX = 2**63 - 1
 _JAVA_INTEGER = re.compile(r"[+-]?[0-9]+")
@@ -348,6 +352,11 @@ def read_map_file(path: str | os.PathLike[str]) -> GameMap:
     p = Path(path)
     if not p.is_file():
         raise FileNotFoundError(f"no map file at {str(p)!r}")
+    size = p.stat().st_size
+    if size > MAX_MAP_BYTES:
+        raise MapFormatError(
+            f"map {p.stem!r}: the file has {size} bytes; at most {MAX_MAP_BYTES} are read"
+        )
     return parse_map_xml(p.read_bytes(), name=p.stem)
 
 

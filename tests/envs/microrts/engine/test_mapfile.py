@@ -357,3 +357,16 @@ def test_integers_are_java_integers(value):
     """Python-only integer spellings (underscores, other digits) are refused."""
     with pytest.raises(MapFormatError, match="not an integer"):
         parse_map_xml(GOOD.replace(' hitpoints="10"', f' hitpoints="{value}"', 1))
+
+
+def test_oversized_map_file_is_refused_unread(tmp_path, monkeypatch):
+    """A file over MAX_MAP_BYTES is refused from its size, before it is read."""
+    from innatecoder.envs.microrts.engine import mapfile
+
+    path = tmp_path / "big.xml"
+    path.write_text(GOOD)
+    monkeypatch.setattr(mapfile, "MAX_MAP_BYTES", 100)
+    with pytest.raises(MapFormatError, match="at most 100 are read"):
+        read_map_file(path)
+    monkeypatch.setattr(mapfile, "MAX_MAP_BYTES", len(GOOD))
+    assert read_map_file(path).width == 8
