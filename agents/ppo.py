@@ -88,9 +88,16 @@ class PPOPolicy:
         """Nothing to forget: the policy is a function of the observation."""
 
     def act(self, observation: Any) -> int:
-        """The most likely action for ``observation``."""
-        action, _ = self.model.predict(np.asarray(observation), deterministic=True)
-        return int(action)
+        """The most likely action for ``observation`` (``predict(deterministic=True)``).
+
+        Calls the policy network directly: SB3's ``predict`` adds about a third to
+        each call in checks, and a scored episode may take 10,000 calls.
+        """
+        import torch
+
+        with torch.no_grad():
+            x = torch.as_tensor(np.asarray(observation)[None])
+            return int(self.model.policy.get_distribution(x).mode()[0])
 
 
 class SB3Trainer:

@@ -7,10 +7,13 @@
 2. CEM decodes+evaluations/s against SHC evaluations/s on the same task, with the
    share of CEM's time spent decoding.
 3. The VAE's batched decoding throughput (programs/s) by batch size.
+4. Learning: PPO's greedy score on Harvester's 16 evaluation seeds at its first and
+   best curve point within ``--learn-steps`` env steps.
 
 One torch thread (two are slow and erratic on the 2-core machine). Run:
 
     python benchmarks/karel_baselines.py [--steps 16384] [--evaluations 300]
+        [--learn-steps 60000]
 """
 
 from __future__ import annotations
@@ -89,11 +92,20 @@ def decode_rate(batch: int, repeats: int) -> float:
     return batch * repeats / (time.perf_counter() - t0)
 
 
+def ppo_learning(env_id: str, steps: int) -> tuple[float, float, int]:
+    """(first curve point's score, best score, steps) of one PPO run."""
+    points = []
+    agent = PPO(eval_interval=max(2048, steps // 10), target_return=None)
+    policy = agent.learn(env_id, f"{steps} steps", seed=0, callback=points.append)
+    return points[0].last_return, policy.mean_return, policy.final.steps
+
+
 def main() -> None:
     """Print the three tables."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=16_384, help="PPO env steps")
     parser.add_argument("--evaluations", type=int, default=300, help="CEM/SHC budget")
+    parser.add_argument("--learn-steps", type=int, default=60_000, help="PPO run")
     args = parser.parse_args()
     torch.set_num_threads(1)
 
@@ -116,6 +128,10 @@ def main() -> None:
     print("\nVAE greedy constrained decoding, programs/s")
     for batch, repeats in ((1, 64), (32, 8), (256, 2)):
         print(f"batch {batch:4d}: {decode_rate(batch, repeats):8.0f}")
+
+    first, best, steps = ppo_learning("Karel-Harvester-v0", args.learn_steps)
+    print(f"\nPPO learning, Harvester: score {first:.3f} at the first curve point, ")
+    print(f"best {best:.3f} within {steps:,} env steps")
 
 
 if __name__ == "__main__":
