@@ -5,7 +5,7 @@ from __future__ import annotations
 import random
 from collections.abc import Hashable
 
-from ..engine import TYPE_NONE, GameState, Unit, UnitAction, UnitType
+from ..engine import TYPE_NONE, GameState, Unit, UnitAction
 
 __all__ = [
     "Bot",
@@ -14,7 +14,6 @@ __all__ = [
     "PARKING_DURATION",
     "fill_with_nones",
     "idle_units",
-    "unit_type",
 ]
 
 #: One player's orders for a cycle: ``(unit, action)`` pairs in issue order.
@@ -46,11 +45,6 @@ def fill_with_nones(
                 none = UnitAction(TYPE_NONE, duration)
             actions.append((u, none))
     return actions
-
-
-def unit_type(state: GameState, name: str) -> UnitType:
-    """The type called ``name`` in the game's own unit-type table."""
-    return state.utt[name]
 
 
 class Bot:
