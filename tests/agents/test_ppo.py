@@ -1,0 +1,101 @@
+"""PPO and HPRL-PPO: the SB3 wiring, budgets, checkpoints and suite policies."""
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("stable_baselines3")
+
+import gymnasium as gym  # noqa: E402
+
+import innatecoder.envs  # noqa: E402, F401
+from innatecoder.agents import HPRLPPO, PPO, Policy  # noqa: E402
+from innatecoder.agents.evaluation import evaluate_policy  # noqa: E402
+from innatecoder.agents.hprl_ppo import ProgramCompositionEnv  # noqa: E402
+from innatecoder.agents.ppo import small_grid_cnn  # noqa: E402
+
+TINY_PPO = {
+    "n_envs": 2,
+    "n_steps": 32,
+    "batch_size": 64,
+    "n_epochs": 1,
+    "eval_max_steps": 50,
+}
+
+
+@pytest.mark.parametrize("shape", [(16, 8, 8), (16, 14, 22)])
+def test_small_grid_cnn_fits_karel_grids(shape):
+    """The extractor takes 8x8 to 14x22 grids of 16 channels (NatureCNN cannot)."""
+    space = gym.spaces.Box(0, 1, shape, np.uint8)
+    net = small_grid_cnn()(space, features_dim=32)
+    out = net(torch.zeros((3, *shape), dtype=torch.uint8))
+    assert out.shape == (3, 32)
+
+
+def test_ppo_spends_a_step_budget_and_returns_a_suite_policy():
+    """A steps budget stops training there; the policy acts through the env API."""
+    points = []
+    agent = PPO(eval_interval=64, **TINY_PPO)
+    policy = agent.learn(
+        "Karel-Harvester-v0", "200 steps", seed=0, callback=points.append
+    )
+    assert isinstance(policy, Policy)
+    assert policy.final.steps == 200 and policy.final.episodes > 0
+    assert [p.steps for p in points][-1] == 200
+    result = evaluate_policy(policy, "Karel-Harvester-v0", range(4), max_steps=100)
+    assert result.episodes == 4
+    obs, _ = gym.make("Karel-Harvester-v0").reset(seed=0)
+    assert policy.act(obs) in range(5)
+    assert policy.act(obs) == int(policy.model.predict(obs, deterministic=True)[0])
+
+
+def test_ppo_counts_an_evaluation_as_sixteen_episodes():
+    """A budget of 2 evaluations trains for 32 env episodes (+ those ending together)."""
+    policy = PPO(eval_interval=10_000, **TINY_PPO).learn(
+        "Karel-DoorKey-v0", budget=2, seed=0
+    )
+    assert 32 <= policy.final.episodes < 32 + TINY_PPO["n_envs"]
+
+
+def test_ppo_resumes_from_its_checkpoint(tmp_path):
+    """A second learn() of the same run continues from the saved counters."""
+    agent = PPO(eval_interval=64, checkpoint_dir=tmp_path, **TINY_PPO)
+    agent.learn("Karel-Harvester-v0", "128 steps", seed=0)
+    assert (tmp_path / "Karel-Harvester-v0-seed0" / "model.zip").is_file()
+    again = agent.learn("Karel-Harvester-v0", "128 steps", seed=0)
+    assert again.final.steps == 128  # already spent: nothing more to train
+    with pytest.raises(ValueError, match="another run"):
+        agent.learn("Karel-Harvester-v0", "256 steps", seed=0)
+
+
+def test_ppo_refuses_an_env_instance():
+    """PPO builds its own env copies, so it needs an id."""
+    with pytest.raises(TypeError, match="env id"):
+        PPO().learn(gym.make("Karel-Harvester-v0"), 10)
+
+
+def test_composition_env_runs_decoded_programs_in_turn():
+    """Each meta-step runs one decoded program; five programs end the episode."""
+    agent = HPRLPPO()
+    env = ProgramCompositionEnv(
+        gym.make("Karel-Harvester-v0", crashable=False), agent.vae, max_programs=5
+    )
+    env.reset(seed=0)
+    ended, steps = False, 0
+    while not ended:
+        _, _, term, trunc, info = env.step(env.action_space.sample())
+        assert info["env_steps"] >= 0
+        ended, steps = term or trunc, steps + 1
+    assert steps <= 5 and len(env.last_programs) == steps
+
+
+def test_hprl_ppo_learns_within_an_episode_budget():
+    """A tiny HPRL-PPO run counts inner episodes and yields a suite policy."""
+    agent = HPRLPPO(
+        n_envs=2, n_steps=16, n_minibatches=2, eval_interval=32, seeds=range(2)
+    )
+    policy = agent.learn("Karel-Harvester-v0", "20 episodes", seed=0)
+    assert policy.final.episodes >= 20 and policy.final.evaluations >= 1
+    result = evaluate_policy(policy, "Karel-Harvester-v0", range(2), max_steps=200)
+    assert result.episodes == 2 and 1 <= len(policy.programs) <= 5
+    assert agent.entropy_for("Karel-OneStroke-v0") == 0.1
