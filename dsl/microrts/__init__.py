@@ -1,5 +1,9 @@
 """The MicroLanguage (MicroRTS DSL): grammar, printed and stored forms, sampling, mutation.
 
+The interpreter (:class:`ProgramBot` for the engine's game loop, :class:`ProgramPolicy`
+for the PettingZoo env) loads the MicroRTS engine on first use, so importing this
+package stays light.
+
 >>> from innatecoder.dsl.microrts import parse
 >>> p = parse("for(Unit u){ u.train(Worker,EnemyDir,5); u.harvest(2) }")
 >>> p.to_text()
@@ -36,6 +40,24 @@ from .sampling import (
     sample_statement,
 )
 from .stored import from_stored, to_stored
+
+_LAZY = {
+    "ProgramBot": "interpreter",
+    "ProgramPolicy": "policy",
+    "state_from_snapshot": "policy",
+    "encode_orders": "policy",
+}
+
+
+def __getattr__(name: str) -> object:
+    """Load the interpreter names on first use (they import the MicroRTS engine)."""
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(f".{module}", __name__), name)
+
 
 #: Short alias of :data:`MICRORTS_GRAMMAR`.
 GRAMMAR = MICRORTS_GRAMMAR
@@ -74,4 +96,8 @@ __all__ = [
     "mutation_sites",
     "apply_site",
     "mutate",
+    "ProgramBot",
+    "ProgramPolicy",
+    "state_from_snapshot",
+    "encode_orders",
 ]

@@ -1,0 +1,582 @@
+"""Run a MicroLanguage program as a player: the reference's execution model (§1–§3, §11).
+
+Every call (every cycle the game asks) starts from an empty claim map and the player's
+bank as the local resource counter, and interprets the program once from the root with
+no unit bound. ``for(Unit u)`` walks the player's units (busy ones included) in engine
+order. A command claims its unit for the cycle if the unit is still unclaimed and the
+command applies; the first claim wins, a command that does not apply leaves the unit to
+later ones. Busy units are claimed (they count toward the caps and the claim-reading
+booleans, and train/build deduct the cost locally) but get no order. ``N`` is a cap on
+existing units plus this pass's claims (train, build) or on this pass's harvest claims.
+The claims then go through the abstraction layer the rush bots use
+(:class:`~innatecoder.envs.microrts.bots.abstraction.AbstractionLayerAI`): idle units
+only, in claim order, consistent with the cells and bank already reserved; every idle
+unit left without an order gets NONE(10).
+
+Fixes DESIGN.md decides (the reference's quirks): ``Farthest`` picks the farthest enemy,
+``LessHealthy``/``MostHealthy`` compare current HP, a command or unit-level boolean with
+no bound unit does nothing (the boolean is false) instead of crashing, cells outside the
+map are never free, and ``Random`` draws from the player's seeded generator. A build with
+no free site anywhere claims the worker and its cost but orders nothing (the reference
+builds at bogus coordinates that never complete).
+
+The goal cell of ``moveToUnit``/``moveAway`` is the end of the engine's A* search
+(the reference's ``findPathToPositionInRange2``); the engine has no public call that
+returns it, so this module uses ``engine.pathfinding._search``. For a busy unit only
+whether a goal exists matters, and a connected-component check answers that.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable, Hashable
+
+from ...envs.microrts.bots.abstraction import (
+    AbstractAction,
+    AbstractionLayerAI,
+    Attack,
+    Build,
+    CycleClaims,
+    Harvest,
+    Idle,
+    Move,
+)
+from ...envs.microrts.engine import (
+    DIRECTION_DOWN,
+    DIRECTION_LEFT,
+    DIRECTION_RIGHT,
+    DIRECTION_UP,
+    TYPE_PRODUCE,
+    GameState,
+    ResourceUsage,
+    Unit,
+    UnitAction,
+    UnitType,
+)
+from ...envs.microrts.engine.pathfinding import _search, java_divmod
+from ..ast import Node
+from .language import TARGET_POLICIES, statements
+
+__all__ = ["ProgramBot", "TrainToward", "Claimed"]
+
+_OFFSETS = {
+    DIRECTION_UP: (0, -1),
+    DIRECTION_RIGHT: (1, 0),
+    DIRECTION_DOWN: (0, 1),
+    DIRECTION_LEFT: (-1, 0),
+}
+_FIXED_DIRECTIONS = {
+    "Up": DIRECTION_UP,
+    "Right": DIRECTION_RIGHT,
+    "Down": DIRECTION_DOWN,
+    "Left": DIRECTION_LEFT,
+}
+_BARRACKS_UNITS = frozenset({"Light", "Heavy", "Ranged"})
+
+
+class TrainToward(AbstractAction):
+    """The reference's Train with a preferred direction ([LL] ``ai.abstraction.Train``).
+
+    Among the free neighbours (up, right, down, left) the preferred one always wins;
+    the others score minus the Manhattan distance to the nearest resource (a trained
+    harvester) or enemy; ties go to the earlier direction. One-shot.
+    """
+
+    __slots__ = ("utype", "preference", "done")
+
+    def __init__(self, unit: Unit, utype: UnitType, preference: int) -> None:
+        super().__init__(unit)
+        self.utype = utype
+        self.preference = preference
+        self.done = False
+
+    def completed(self, state: GameState) -> bool:  # noqa: D102
+        return self.done
+
+    def key(self) -> tuple:  # noqa: D102
+        return ("TrainToward", self.utype.id, self.preference, self.done)
+
+    def execute(self, state: GameState, ru: ResourceUsage | None) -> UnitAction | None:  # noqa: D102
+        u = self.unit
+        best_dir, best = -1, 0
+        for d in (DIRECTION_UP, DIRECTION_RIGHT, DIRECTION_DOWN, DIRECTION_LEFT):
+            dx, dy = _OFFSETS[d]
+            x, y = u.x + dx, u.y + dy
+            if not state.free(x, y):
+                continue
+            if d == self.preference:
+                score = 1 << 30
+            else:
+                harvester = self.utype.can_harvest
+                score = -min(
+                    (
+                        abs(o.x - x) + abs(o.y - y)
+                        for o in state.units
+                        if (o.type.is_resource if harvester else _enemy(o, u.player))
+                    ),
+                    default=0,
+                )
+            if best_dir == -1 or score > best:
+                best_dir, best = d, score
+        self.done = True
+        if best_dir == -1:
+            return None
+        ua = UnitAction(TYPE_PRODUCE, best_dir, unit_type=self.utype)
+        return ua if state.is_action_allowed(u, ua) else None
+
+
+class Claimed(AbstractAction):
+    """A claim that orders nothing (no enemy to attack, no build site, a busy mover).
+
+    Busy units get no order, so for them only the claim itself matters.
+    """
+
+    __slots__ = ("kind",)
+
+    def __init__(self, unit: Unit, kind: str) -> None:
+        super().__init__(unit)
+        self.kind = kind
+
+    def completed(self, state: GameState) -> bool:  # noqa: D102
+        return True
+
+    def key(self) -> tuple:  # noqa: D102
+        return ("Claimed", self.kind)
+
+    def execute(self, state: GameState, ru: ResourceUsage | None) -> UnitAction | None:  # noqa: D102
+        return None
+
+
+def _enemy(o: Unit, me: int) -> bool:
+    return o.player >= 0 and o.player != me
+
+
+def _manhattan(a: Unit, b: Unit) -> int:
+    return abs(a.x - b.x) + abs(a.y - b.y)
+
+
+def _select(policy: str, u: Unit, candidates: list[Unit]) -> Unit | None:
+    """The ``Op`` rule over ``candidates`` (list order breaks the last ties)."""
+    if not candidates:
+        return None
+    if policy == "Closest":
+        return min(candidates, key=lambda o: _manhattan(o, u))
+    if policy == "Farthest":
+        return max(candidates, key=lambda o: _manhattan(o, u))
+    # max()/min() keep the first of equal keys: list order breaks the last tie
+    if policy == "Strongest":
+        return min(candidates, key=lambda o: (-o.type.max_damage, _manhattan(o, u)))
+    if policy == "Weakest":
+        return min(candidates, key=lambda o: (o.type.max_damage, _manhattan(o, u)))
+    if policy == "LessHealthy":
+        return min(candidates, key=lambda o: (o.hp, _manhattan(o, u)))
+    if policy == "MostHealthy":
+        return min(candidates, key=lambda o: (-o.hp, _manhattan(o, u)))
+    raise ValueError(f"unknown target policy {policy!r}")
+
+
+class _Pass:
+    """One interpretation of the program: the claim map, counters and per-pass caches.
+
+    The state does not change during a pass, so unit counts, candidate lists, target
+    choices and path answers are computed once per pass and reused (nested loops ask
+    the same questions once per outer unit).
+    """
+
+    __slots__ = ("bot", "state", "me", "resources", "claims", "trained", "built")
+    __slots__ += ("harvesting", "attacking", "_counts", "_pool", "_targets", "_goals")
+    __slots__ += ("_labels", "_own")
+
+    def __init__(self, bot: ProgramBot, state: GameState, me: int) -> None:
+        self.bot = bot
+        self.state = state
+        self.me = me
+        self.resources = state.banks[me]
+        self.claims = bot.actions
+        self.trained: dict[str, int] = {}
+        self.built: dict[str, int] = {}
+        self.harvesting = 0
+        self.attacking = 0
+        self._counts: dict[tuple[int, str], int] | None = None
+        self._pool: dict[int, list[Unit]] = {}
+        self._targets: dict[tuple[str, int, int], Unit | None] = {}
+        self._goals: dict[tuple[int, int], tuple[int, int] | None] = {}
+        self._labels: list[int] | None = None
+        self._own: list[Unit] | None = None
+
+    # -- helpers ----------------------------------------------------------------------
+    def count(self, player: int, type_name: str) -> int:
+        """Units of ``type_name`` owned by ``player`` (counted once per pass)."""
+        counts = self._counts
+        if counts is None:
+            counts = self._counts = {}
+            for o in self.state.units:
+                key = (o.player, o.type.name)
+                counts[key] = counts.get(key, 0) + 1
+        return counts.get((player, type_name), 0)
+
+    def own_count(self, type_name: str) -> int:
+        return self.count(self.me, type_name)
+
+    def pool(self, exclude_player: int) -> list[Unit]:
+        """Player units not owned by ``exclude_player``, in engine order."""
+        got = self._pool.get(exclude_player)
+        if got is None:
+            got = self._pool[exclude_player] = [
+                o
+                for o in self.state.units
+                if o.player >= 0 and o.player != exclude_player
+            ]
+        return got
+
+    def enemies(self) -> list[Unit]:
+        return self.pool(self.me)
+
+    def target(self, policy: str, u: Unit, exclude_player: int) -> Unit | None:
+        if policy == "Random":
+            policy = TARGET_POLICIES[int(self.bot.rng.random() * len(TARGET_POLICIES))]
+        key = (policy, id(u), exclude_player)
+        if key in self._targets:
+            return self._targets[key]
+        candidates = [o for o in self.pool(exclude_player) if o is not u]
+        got = self._targets[key] = _select(policy, u, candidates)
+        return got
+
+    def direction(self, name: str, u: Unit) -> int:
+        """The reference's ``Direction.converte``: a free neighbour's direction, or -1."""
+        state = self.state
+        if name in _FIXED_DIRECTIONS:
+            d = _FIXED_DIRECTIONS[name]
+            dx, dy = _OFFSETS[d]
+            return d if state.free(u.x + dx, u.y + dy) else -1
+        others = [o for o in state.units if o.player == 1 - self.me]
+        best_dir, best = -1, 0
+        for d in (DIRECTION_UP, DIRECTION_RIGHT, DIRECTION_DOWN, DIRECTION_LEFT):
+            dx, dy = _OFFSETS[d]
+            x, y = u.x + dx, u.y + dy
+            if state.free(x, y):
+                score = min(
+                    ((o.x - x) ** 2 + (o.y - y) ** 2 for o in others), default=0
+                )
+                if best_dir == -1 or score < best:
+                    best_dir, best = d, score
+        return best_dir
+
+    def reachable_next_to(self, u: Unit, target: Unit) -> bool:
+        """Whether some free cell next to ``target`` is connected to ``u``'s neighbours."""
+        lab = self._labels
+        if lab is None:
+            lab = self._labels = CycleClaims(self.state).labels()
+        w, h = self.state.width, self.state.height
+        mine = {
+            lab[x + y * w]
+            for x, y in ((u.x, u.y - 1), (u.x + 1, u.y), (u.x, u.y + 1), (u.x - 1, u.y))
+            if 0 <= x < w and 0 <= y < h
+        }
+        mine.discard(0)
+        return any(
+            lab[x + y * w] in mine
+            for x, y in (
+                (target.x, target.y - 1),
+                (target.x + 1, target.y),
+                (target.x, target.y + 1),
+                (target.x - 1, target.y),
+            )
+            if 0 <= x < w and 0 <= y < h
+        )
+
+    def goal_next_to(self, u: Unit, target: Unit) -> tuple[int, int] | None:
+        """[LL] ``findPathToPositionInRange2``: the A* goal cell next to ``target``.
+
+        None when ``u`` is already next to it or no path exists. A busy unit gets no
+        order, so for it only whether a goal exists matters: a component check answers
+        that without the search (and its own cell stands for the goal).
+        """
+        if abs(u.x - target.x) + abs(u.y - target.y) <= 1:
+            return None
+        key = (id(u), id(target))
+        if key in self._goals:
+            return self._goals[key]
+        state = self.state
+        if u in state.assignments:
+            goal = (u.x, u.y) if self.reachable_next_to(u, target) else None
+        else:
+            w = state.width
+            found = _search(state, u, target.x + target.y * w, 1, None)
+            goal = None if found is None else java_divmod(found[0], w)
+        self._goals[key] = goal
+        return goal
+
+    def own_units(self) -> list[Unit]:
+        """The player's units in engine order (the list a ``for`` walks)."""
+        got = self._own
+        if got is None:
+            me = self.me
+            got = self._own = [o for o in self.state.units if o.player == me]
+        return got
+
+    # -- commands -----------------------------------------------------------------------
+    def train(self, u: Unit, t: str, d: str, n: int) -> None:
+        kind = u.type.name
+        if not (
+            (kind == "Base" and t == "Worker")
+            or (kind == "Barracks" and t in _BARRACKS_UNITS)
+        ):
+            return
+        utype = self.state.utt[t]
+        if (
+            self.resources < utype.cost
+            or self.own_count(t) + self.trained.get(t, 0) >= n
+        ):
+            return
+        self.claims[u] = TrainToward(u, utype, self.direction(d, u))
+        self.trained[t] = self.trained.get(t, 0) + 1
+        self.resources -= utype.cost
+
+    def build(self, u: Unit, t: str, d: str, n: int) -> None:
+        if u.type.name != "Worker" or t not in ("Base", "Barracks"):
+            return
+        utype = self.state.utt[t]
+        if self.resources < utype.cost or self.own_count(t) + self.built.get(t, 0) >= n:
+            return
+        direction = self.direction(d, u)
+        if direction >= 0:
+            dx, dy = _OFFSETS[direction]
+            self.claims[u] = Build(u, utype, u.x + dx, u.y + dy)
+        else:
+            pos = self.bot.find_building_position([], u.x, u.y, self.state)
+            if pos < 0:
+                self.claims[u] = Claimed(u, "Build")
+            else:
+                x, y = java_divmod(pos, self.state.width)
+                self.claims[u] = Build(u, utype, x, y)
+        self.built[t] = self.built.get(t, 0) + 1
+        self.resources -= utype.cost
+
+    def harvest(self, u: Unit, n: int) -> None:
+        if not u.type.can_harvest or self.harvesting >= n:
+            return
+        units = self.state.units
+        resource = min(
+            (o for o in units if o.type.is_resource),
+            key=lambda o: _manhattan(o, u),
+            default=None,
+        )
+        me = self.me
+        base = min(
+            (o for o in units if o.player == me and o.type.is_stockpile),
+            key=lambda o: _manhattan(o, u),
+            default=None,
+        )
+        if resource is None or base is None:
+            return
+        self.claims[u] = Harvest(u, resource, base)
+        self.harvesting += 1
+
+    def attack(self, u: Unit, op: str) -> None:
+        if not u.type.can_attack:
+            return
+        target = self.target(op, u, self.me)
+        self.claims[u] = Claimed(u, "Attack") if target is None else Attack(u, target)
+        self.attacking += 1
+
+    def idle(self, u: Unit) -> None:
+        if not u.type.can_attack:
+            return
+        r2 = u.type.attack_range**2
+        if any((o.x - u.x) ** 2 + (o.y - u.y) ** 2 <= r2 for o in self.enemies()):
+            self.claims[u] = Idle(u)
+
+    def move_to_unit(self, u: Unit, tp: str, op: str) -> None:
+        if not u.type.can_move:
+            return
+        target = self.target(op, u, self.me if tp == "Enemy" else 1 - self.me)
+        if target is None:
+            return
+        self.move_next_to(u, target)
+
+    def move_next_to(self, u: Unit, target: Unit) -> None:
+        goal = self.goal_next_to(u, target)
+        if goal is not None:
+            busy = u in self.state.assignments
+            self.claims[u] = Claimed(u, "Move") if busy else Move(u, *goal)
+
+    def move_away(self, u: Unit) -> None:
+        if not u.type.can_move:
+            return
+        me = self.me
+        bases = [
+            o for o in self.state.units if o.player == me and o.type.name == "Base"
+        ]
+        if not bases:
+            return
+        self.move_next_to(u, max(bases, key=lambda o: _manhattan(o, u)))
+
+    def pending(self, t: str) -> int:
+        return self.own_count(t) + self.trained.get(t, 0) + self.built.get(t, 0)
+
+
+def _within(a: Unit, b: Unit, r: int) -> bool:
+    return (a.x - b.x) ** 2 + (a.y - b.y) ** 2 <= r * r
+
+
+_COMMANDS: dict[str, Callable[..., None]] = {
+    "Train": _Pass.train,
+    "Build": _Pass.build,
+    "Harvest": _Pass.harvest,
+    "Attack": _Pass.attack,
+    "Idle": _Pass.idle,
+    "MoveToUnit": _Pass.move_to_unit,
+    "MoveAway": _Pass.move_away,
+}
+_PLAYER_TESTS: dict[str, Callable[..., bool]] = {
+    "HasNumberOfUnits": lambda p, t, n: p.pending(t) >= n,
+    "HasLessNumberOfUnits": lambda p, t, n: p.pending(t) < n,
+    "OpponentHasNumberOfUnits": lambda p, t, n: (
+        sum(1 for o in p.state.units if o.player != p.me and o.type.name == t) >= n
+    ),
+    "HaveQtdUnitsAttacking": lambda p, n: p.attacking >= n,
+    "HasNumberOfWorkersHarvesting": lambda p, n: p.harvesting >= n,
+}
+_UNIT_TESTS: dict[str, Callable[..., bool]] = {
+    "HasUnitWithinDistanceFromOpponent": lambda p, u, n: any(
+        o.player == 1 - p.me and _within(o, u, n) for o in p.state.units
+    ),
+    "is_Type": lambda p, u, t: u.type.name == t,
+    "IsBuilder": lambda p, u: u.type.name == "Worker",
+    "CanAttack": lambda p, u: u.type.can_attack,
+    "CanHarvest": lambda p, u: u.type.can_harvest,
+    "HasUnitThatKillsInOneAttack": lambda p, u: any(
+        o.hp <= u.type.max_damage for o in p.enemies()
+    ),
+    "OpponentHasUnitThatKillsUnitInOneAttack": lambda p, u: any(
+        o.type.max_damage >= u.hp for o in p.enemies()
+    ),
+    "HasUnitInOpponentRange": lambda p, u: any(
+        _within(o, u, o.type.attack_range) for o in p.enemies()
+    ),
+    "OpponentHasUnitInPlayerRange": lambda p, u: any(
+        _within(o, u, u.type.attack_range) for o in p.enemies()
+    ),
+}
+
+
+#: A compiled statement or boolean: called with the pass and the bound unit.
+_Code = Callable[[_Pass, "Unit | None"], None]
+_Test = Callable[[_Pass, "Unit | None"], bool]
+
+
+def _compile_test(node: Node) -> _Test:
+    name = node.production.name
+    args = tuple(k.production.value for k in node.children)
+    if name in _PLAYER_TESTS:
+        player_test = _PLAYER_TESTS[name]
+        return lambda p, u: player_test(p, *args)
+    unit_test = _UNIT_TESTS[name]
+    return lambda p, u: u is not None and unit_test(p, u, *args)
+
+
+def _compile(node: Node) -> _Code:
+    """Closures for ``node``, built once per program (a tree walk costs more per cycle)."""
+    name = node.production.name
+    kids = node.children
+    if name == "S_S":
+        parts = tuple(_compile(s) for s in statements(node))
+
+        def run_sequence(p: _Pass, u: Unit | None) -> None:
+            for part in parts:
+                part(p, u)
+
+        return run_sequence
+    if name == "For_S":
+        body = kids[0]
+        if body.type == "C":  # the common shape: a loop over one command
+            command = _COMMANDS[body.production.name]
+            values = tuple(k.production.value for k in body.children)
+
+            def run_loop_command(p: _Pass, u: Unit | None) -> None:
+                claims = p.claims
+                for v in p.own_units():
+                    if v not in claims:
+                        command(p, v, *values)
+
+            return run_loop_command
+        inner = _compile(body)
+
+        def run_loop(p: _Pass, u: Unit | None) -> None:
+            for v in p.own_units():
+                inner(p, v)
+
+        return run_loop
+    if name == "If_B_then_S":
+        test, then = _compile_test(kids[0]), _compile(kids[1])
+
+        def run_if(p: _Pass, u: Unit | None) -> None:
+            if test(p, u):
+                then(p, u)
+
+        return run_if
+    if name == "If_B_then_S_else_S":
+        test, then, other = _compile_test(kids[0]), _compile(kids[1]), _compile(kids[2])
+
+        def run_if_else(p: _Pass, u: Unit | None) -> None:
+            (then if test(p, u) else other)(p, u)
+
+        return run_if_else
+    if name == "Empty":
+        return lambda p, u: None
+    command = _COMMANDS[name]
+    values = tuple(k.production.value for k in kids)
+
+    def run_command(p: _Pass, u: Unit | None) -> None:
+        if u is not None and u not in p.claims:
+            command(p, u, *values)
+
+    return run_command
+
+
+class ProgramBot(AbstractionLayerAI):
+    """A MicroLanguage program as a scripted player of the engine's game loop.
+
+    It plugs into :func:`~innatecoder.envs.microrts.bots.match.play_game` like any rush
+    bot; :class:`~.policy.ProgramPolicy` wraps it for the PettingZoo env.
+
+    Args:
+        program: The program (a statement tree of the MicroLanguage).
+        seed: Seeds the generator of the ``Random`` target policy.
+    """
+
+    name = "Program"
+
+    def __init__(self, program: Node, seed: int | None = None) -> None:
+        super().__init__(seed)
+        if not isinstance(program, Node) or program.type not in ("S", "C"):
+            raise TypeError(
+                f"program must be a MicroLanguage statement, got {program!r}"
+            )
+        self.program = program
+        self._seed = seed
+        self.rng = random.Random(seed)
+        self._uses_random = any(n.name == "Random" for n in program.nodes())
+        self._code = _compile(program)
+
+    def reset(self, seed: int | None = None) -> None:
+        """Start a game (reseed the ``Random`` policy: ``seed``, else the constructor's)."""
+        super().reset()
+        self.rng = random.Random(self._seed if seed is None else seed)
+
+    def plan(self, player: int, state: GameState) -> None:
+        """Interpret the program once from the root with a fresh claim map."""
+        self.actions.clear()
+        self._code(_Pass(self, state, player), None)
+
+    def needs_next_cycle(self) -> bool:
+        """Nothing is kept between calls (the claim map starts empty every cycle)."""
+        return False
+
+    def repeat_key(self, state: GameState) -> Hashable | None:
+        """The program keeps no state between cycles, unless it draws ``Random``."""
+        return None if self._uses_random else ()
+
+    def __repr__(self) -> str:
+        return f"ProgramBot({self.program.canonical()!r})"
