@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import random
+
 import numpy as np
 import pytest
 
@@ -9,7 +11,9 @@ from innatecoder.dsl.microrts import (
     ProgramBot,
     ProgramPolicy,
     encode_orders,
+    from_stored,
     parse,
+    sample_program,
     state_from_snapshot,
 )
 from innatecoder.envs import microrts
@@ -20,6 +24,14 @@ from innatecoder.envs.microrts.gridnet import decode_action
 from innatecoder.envs.microrts.maps import load_map, map_names
 from innatecoder.envs.microrts.snapshot import snapshot
 
+#: The IBR strategy published with the reference (microlanguage-reference §5.5).
+PUBLISHED_STORED = (
+    "S;S_S;S;For_S;S;S_S;S;S_S;S;For_S;S;C;Idle;S;S_S;S;C;MoveToUnit;Ally;Closest;"
+    "S;S_S;S;C;Build;Barracks;Right;3;S;For_S;S;C;Harvest;3;S;S_S;S;C;Train;Worker;"
+    "Up;7;S;S_S;S;C;Train;Ranged;EnemyDir;10;S;C;MoveToUnit;Enemy;Farthest;S;For_S;"
+    "S;If_B_then_S_else_S;B;HasNumberOfUnits;Heavy;25;S;C;MoveToUnit;Enemy;Weakest;"
+    "S;For_S;S;C;MoveAway"
+)
 #: Uses every command, player- and unit-level booleans, nested loops and if-else.
 ECONOMY = parse(
     "for(Unit u){u.harvest(2) u.train(Worker,EnemyDir,6) u.build(Barracks,EnemyDir,1) "
@@ -151,3 +163,34 @@ def test_policy_argument_errors():
         ProgramPolicy(RUSH, 2)
     with pytest.raises(TypeError, match="GameSnapshot"):
         ProgramPolicy(RUSH, 0).act(np.zeros(3))
+
+
+def test_sampled_programs_play_whole_games():
+    """Random programs (top-level commands included) play to the end without error."""
+    rng = random.Random(11)
+    for _ in range(20):
+        program = sample_program(rng, 9)
+        state = GameState.from_map(load_map("basesWorkers8x8"))
+        result = play_game(
+            state, ProgramBot(program, seed=1), ProgramBot(RUSH), skip=True
+        )
+        assert state.gameover() or result.cycles == state.max_cycles
+
+
+def test_published_strategy_plays():
+    """The reference's published strategy (§5.5), read from its stored form, plays."""
+    program = from_stored(PUBLISHED_STORED)
+    state = GameState.from_map(load_map("basesWorkers16x16A"))
+    result = play_game(state, ProgramBot(program), make_bot("WorkerRush"), skip=True)
+    assert result.winner in (-1, 0, 1) and result.cycles > 0
+
+
+def test_random_target_policy_is_reproducible():
+    """A program drawing Random gives the same game for the same seed."""
+    program = parse("for(Unit u){u.harvest(1) u.train(Worker,Up,5) u.attack(Random)}")
+    ends = set()
+    for _ in range(2):
+        state = GameState.from_map(load_map("basesWorkers8x8"))
+        r = play_game(state, ProgramBot(program, seed=3), ProgramBot(RUSH), skip=True)
+        ends.add((r.winner, r.cycles, snapshot(r.state).units))
+    assert len(ends) == 1
