@@ -317,7 +317,7 @@ class PPO:
         gamma: float = 0.99,
         ent_coef: float = 0.01,
         features_dim: int = 256,
-        eval_interval: int = 20_000,
+        eval_interval: int = 10_000,
         eval_max_steps: int = 1_000,
         seeds: Iterable[int] = DEFAULT_SEEDS,
         make_kwargs: Mapping[str, Any] | None = None,
