@@ -130,8 +130,10 @@ def main() -> None:
         print(f"batch {batch:4d}: {decode_rate(batch, repeats):8.0f}")
 
     first, best, steps = ppo_learning("Karel-Harvester-v0", args.learn_steps)
-    print(f"\nPPO learning, Harvester: score {first:.3f} at the first curve point, ")
-    print(f"best {best:.3f} within {steps:,} env steps")
+    print(
+        f"\nPPO learning, Harvester: score {first:.3f} at the first curve point, "
+        f"best {best:.3f} within {steps:,} env steps"
+    )
 
 
 if __name__ == "__main__":
