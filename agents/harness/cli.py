@@ -202,7 +202,10 @@ def add_compare_parser(karel_subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument(
         "--agents",
         default="ic,shc,liss-o,liss-r,fm",
-        help="comma-separated agents: ic, shc, liss-o, liss-r, fm, module:Class or file.py:Class",
+        help=(
+            "comma-separated agents: ic, shc, liss-o, liss-r, fm, cem, cebs, ppo, "
+            "hprl-ppo, module:Class or file.py:Class"
+        ),
     )
     p.add_argument(
         "--seeds", default="3", help="seed count N (0..N-1), range a-b or list"
@@ -288,7 +291,9 @@ def add_run_parser(karel_subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--task", default="Seeder", help=f"one of {', '.join(KAREL_TASKS)}")
     p.add_argument(
-        "--agent", default="ic", help="ic, shc, liss-o, liss-r, fm or module:Class"
+        "--agent",
+        default="ic",
+        help="ic, shc, liss-o, liss-r, fm, cem, cebs, ppo, hprl-ppo or module:Class",
     )
     p.add_argument("--seed", type=int, default=0)
     _add_common(p)
