@@ -8,6 +8,7 @@ seeding, crash handling, info, rendering) lives here once.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, ClassVar, SupportsFloat
 
 import gymnasium as gym
@@ -17,7 +18,7 @@ from gymnasium import spaces
 from innatecoder.envs.karel import rendering
 from innatecoder.envs.karel.world import NUM_CHANNELS, KarelWorld
 
-__all__ = ["KarelEnv", "TaskParams", "MAX_GRID_SIZE", "RESET_OPTIONS"]
+__all__ = ["KarelEnv", "TaskParams", "MAX_GRID_SIZE", "MAX_TASK_SEED", "RESET_OPTIONS"]
 
 #: Task constants fixed by the layout (marker position, key cell, ...).
 TaskParams = dict[str, Any]
@@ -32,6 +33,8 @@ MAX_GRID_SIZE = 100
 
 #: Keys ``reset(options=...)`` understands.
 RESET_OPTIONS: tuple[str, ...] = ("task_seed",)
+#: Largest task seed (a layout is drawn from ``np.random.RandomState(task_seed)``).
+MAX_TASK_SEED = 2**32 - 1
 
 
 class KarelEnv(gym.Env[np.ndarray, np.int64]):
@@ -120,8 +123,14 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
 
         Without a seed, the next task seed is drawn from the env's ``np_random``.
         ``options={"task_seed": s}`` picks a layout without reseeding ``np_random``;
-        any other key is a ``ValueError`` (a misspelt option must not go unnoticed).
+        any other key is a ``ValueError`` (a misspelt option must not go unnoticed),
+        and so is a task seed outside ``0..MAX_TASK_SEED``.
         """
+        if options is not None and not isinstance(options, Mapping):
+            raise TypeError(
+                f"{self.task_name}: reset options must be a dict or None, "
+                f"got {type(options).__name__} {options!r}"
+            )
         if options and (len(options) > 1 or "task_seed" not in options):
             unknown = sorted(str(k) for k in options if k not in RESET_OPTIONS)
             if unknown:
@@ -137,8 +146,14 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
             task_seed = seed
         else:
             task_seed = int(self.np_random.integers(0, 2**31 - 1))
-        if not isinstance(task_seed, int | np.integer) or task_seed < 0:
+        if (
+            isinstance(task_seed, bool | np.bool_)
+            or not isinstance(task_seed, int | np.integer)
+            or task_seed < 0
+        ):
             raise ValueError(f"task seed must be a non-negative int, got {task_seed!r}")
+        if task_seed > MAX_TASK_SEED:  # numpy's RandomState takes 32-bit seeds
+            raise ValueError(f"task seed must be at most 2**32 - 1, got {task_seed}")
         task_seed = int(task_seed)
         layout = self._layouts.get(task_seed)
         if layout is None:
