@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import inspect
 import sys
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -99,9 +100,48 @@ def resolve_factory(target: str) -> Any:
         raise ValueError(f"module {module_name!r} has no attribute {attr!r}") from None
 
 
+def _settings_of(factory: Any) -> list[str] | None:
+    """The keyword settings ``factory`` takes, following ``**kwargs`` up a class's bases.
+
+    ``None`` when they cannot be listed (no signature, or ``**kwargs`` that end
+    nowhere known).
+    """
+    if isinstance(factory, type):
+        calls = [c.__init__ for c in factory.__mro__ if "__init__" in vars(c)]
+    else:
+        calls = [factory]
+    names: list[str] = []
+    for call in calls:
+        try:
+            params = inspect.signature(call).parameters.values()
+        except (TypeError, ValueError):
+            return None
+        for p in params:
+            if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY) and p.name != "self":
+                if p.name not in names:
+                    names.append(p.name)
+        if not any(p.kind is p.VAR_KEYWORD for p in params):
+            return names
+    return None
+
+
 def build_agent(spec: AgentSpec) -> Any:
-    """Build the agent a spec describes and check it has a ``learn`` method."""
+    """Build the agent a spec describes and check it has a ``learn`` method.
+
+    Raises:
+        ValueError: A setting the agent does not take (a misspelt ``--param`` key);
+            the message lists the settings it does take.
+    """
     factory = resolve_factory(spec.target)
+    settings = _settings_of(factory)
+    if settings is not None:
+        unknown = [k for k in spec.kwargs if k not in settings]
+        if unknown:
+            raise ValueError(
+                f"agent {spec.label!r} has no setting "
+                f"{', '.join(map(repr, unknown))}; its settings are "
+                f"{', '.join(map(repr, settings))}"
+            )
     agent = factory(**dict(spec.kwargs))
     if not callable(getattr(agent, "learn", None)):
         raise TypeError(f"{spec.target!r} built {agent!r}, which has no learn() method")
