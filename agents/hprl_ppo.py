@@ -21,7 +21,7 @@ from innatecoder.agents.evaluation import (
     make_env,
     normalise_seeds,
 )
-from innatecoder.agents.ppo import SB3Trainer, small_grid_cnn
+from innatecoder.agents.ppo import SB3Trainer, check_positive_ints, small_grid_cnn
 from innatecoder.agents.types import BudgetLike, LearningCurvePoint
 
 __all__ = ["HPRLPPO", "HPRLPolicy", "ProgramCompositionEnv"]
@@ -210,16 +210,14 @@ class HPRLPPO:
         target_return: float | None = 1.0,
         checkpoint_dir: str | Path | None = None,
     ) -> None:
-        for key, value in (
-            ("max_programs", max_programs),
-            ("n_envs", n_envs),
-            ("n_steps", n_steps),
-            ("n_minibatches", n_minibatches),
-            ("n_epochs", n_epochs),
-            ("eval_interval", eval_interval),
-        ):
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"{key} must be a positive int, got {value!r}")
+        check_positive_ints(
+            max_programs=max_programs,
+            n_envs=n_envs,
+            n_steps=n_steps,
+            n_minibatches=n_minibatches,
+            n_epochs=n_epochs,
+            eval_interval=eval_interval,
+        )
         if (n_envs * n_steps) % n_minibatches:
             raise ValueError(
                 f"n_envs * n_steps ({n_envs * n_steps}) must be a multiple of "

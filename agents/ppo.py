@@ -23,7 +23,14 @@ from innatecoder.agents.callbacks import CallbackLike, RunMonitor
 from innatecoder.agents.evaluation import DEFAULT_SEEDS, make_env, normalise_seeds
 from innatecoder.agents.types import Budget, BudgetLike, LearningCurvePoint, RunInfo
 
-__all__ = ["PPO", "PPOPolicy", "SB3Trainer", "episode_budget", "small_grid_cnn"]
+__all__ = [
+    "PPO",
+    "PPOPolicy",
+    "SB3Trainer",
+    "check_positive_ints",
+    "episode_budget",
+    "small_grid_cnn",
+]
 
 #: Episodes one program evaluation stands for (16 initial states).
 EPISODES_PER_EVALUATION = 16
@@ -34,6 +41,13 @@ def episode_budget(budget: Budget) -> Budget:
     if budget.unit == "evaluations":
         return Budget(budget.amount * EPISODES_PER_EVALUATION, "episodes")
     return budget
+
+
+def check_positive_ints(**values: object) -> None:
+    """Raise ``ValueError`` naming the first setting that is not a positive int."""
+    for key, value in values.items():
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"{key} must be a positive int, got {value!r}")
 
 
 def small_grid_cnn() -> type:
@@ -324,17 +338,15 @@ class PPO:
         target_return: float | None = 1.0,
         checkpoint_dir: str | Path | None = None,
     ) -> None:
-        for key, value in (
-            ("n_envs", n_envs),
-            ("n_steps", n_steps),
-            ("batch_size", batch_size),
-            ("n_epochs", n_epochs),
-            ("features_dim", features_dim),
-            ("eval_interval", eval_interval),
-            ("eval_max_steps", eval_max_steps),
-        ):
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise ValueError(f"{key} must be a positive int, got {value!r}")
+        check_positive_ints(
+            n_envs=n_envs,
+            n_steps=n_steps,
+            batch_size=batch_size,
+            n_epochs=n_epochs,
+            features_dim=features_dim,
+            eval_interval=eval_interval,
+            eval_max_steps=eval_max_steps,
+        )
         self.n_envs = n_envs
         self.n_steps = n_steps
         self.batch_size = batch_size
