@@ -210,6 +210,7 @@ class SB3Trainer:
     def run(self, model: Any) -> LearningCurvePoint:
         """Train ``model`` until the budget is spent; leave it with the best weights."""
         from stable_baselines3.common.callbacks import BaseCallback as SB3Callback
+        from stable_baselines3.common.logger import Logger
 
         trainer = self
         monitor = self.monitor
@@ -250,6 +251,8 @@ class SB3Trainer:
                 self.episodes = self.steps = self.since = 0
 
         hook = _Hook()
+        # SB3's default logger makes an empty folder in the temp dir on every learn().
+        model.set_logger(Logger(folder=None, output_formats=[]))
         monitor.start()
         if not monitor.exhausted():
             model.learn(

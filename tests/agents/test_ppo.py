@@ -49,6 +49,15 @@ def test_ppo_spends_a_step_budget_and_returns_a_suite_policy():
     assert policy.act(obs) == int(policy.model.predict(obs, deterministic=True)[0])
 
 
+def test_ppo_learn_leaves_no_logger_folder_in_the_temp_dir(tmp_path, monkeypatch):
+    """learn() writes no SB3-<date> folder (SB3's default logger makes one per call)."""
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    PPO(eval_interval=64, **TINY_PPO).learn("Karel-Harvester-v0", "64 steps", seed=0)
+    assert list(tmp_path.glob("SB3-*")) == []
+
+
 def test_ppo_counts_an_evaluation_as_sixteen_episodes():
     """A budget of 2 evaluations trains for 32 env episodes (+ those ending together)."""
     policy = PPO(eval_interval=10_000, **TINY_PPO).learn(
