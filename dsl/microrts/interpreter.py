@@ -40,24 +40,23 @@ from ...envs.microrts.bots.abstraction import (
     Harvest,
     Idle,
     Move,
+    Train,
 )
 from ...envs.microrts.engine import (
     DIRECTION_DOWN,
     DIRECTION_LEFT,
     DIRECTION_RIGHT,
     DIRECTION_UP,
-    TYPE_PRODUCE,
     GameState,
     ResourceUsage,
     Unit,
     UnitAction,
-    UnitType,
 )
 from ...envs.microrts.engine.pathfinding import _search, java_divmod
 from ..ast import Node
 from .language import TARGET_POLICIES, statements
 
-__all__ = ["ProgramBot", "TrainToward", "Claimed"]
+__all__ = ["ProgramBot", "Claimed"]
 
 _OFFSETS = {
     DIRECTION_UP: (0, -1),
@@ -72,57 +71,6 @@ _FIXED_DIRECTIONS = {
     "Left": DIRECTION_LEFT,
 }
 _BARRACKS_UNITS = frozenset({"Light", "Heavy", "Ranged"})
-
-
-class TrainToward(AbstractAction):
-    """The reference's Train with a preferred direction ([LL] ``ai.abstraction.Train``).
-
-    Among the free neighbours (up, right, down, left) the preferred one always wins;
-    the others score minus the Manhattan distance to the nearest resource (a trained
-    harvester) or enemy; ties go to the earlier direction. One-shot.
-    """
-
-    __slots__ = ("utype", "preference", "done")
-
-    def __init__(self, unit: Unit, utype: UnitType, preference: int) -> None:
-        super().__init__(unit)
-        self.utype = utype
-        self.preference = preference
-        self.done = False
-
-    def completed(self, state: GameState) -> bool:  # noqa: D102
-        return self.done
-
-    def key(self) -> tuple:  # noqa: D102
-        return ("TrainToward", self.utype.id, self.preference, self.done)
-
-    def execute(self, state: GameState, ru: ResourceUsage | None) -> UnitAction | None:  # noqa: D102
-        u = self.unit
-        best_dir, best = -1, 0
-        for d in (DIRECTION_UP, DIRECTION_RIGHT, DIRECTION_DOWN, DIRECTION_LEFT):
-            dx, dy = _OFFSETS[d]
-            x, y = u.x + dx, u.y + dy
-            if not state.free(x, y):
-                continue
-            if d == self.preference:
-                score = 1 << 30
-            else:
-                harvester = self.utype.can_harvest
-                score = -min(
-                    (
-                        abs(o.x - x) + abs(o.y - y)
-                        for o in state.units
-                        if (o.type.is_resource if harvester else _enemy(o, u.player))
-                    ),
-                    default=0,
-                )
-            if best_dir == -1 or score > best:
-                best_dir, best = d, score
-        self.done = True
-        if best_dir == -1:
-            return None
-        ua = UnitAction(TYPE_PRODUCE, best_dir, unit_type=self.utype)
-        return ua if state.is_action_allowed(u, ua) else None
 
 
 class Claimed(AbstractAction):
@@ -329,7 +277,7 @@ class _Pass:
             or self.own_count(t) + self.trained.get(t, 0) >= n
         ):
             return
-        self.claims[u] = TrainToward(u, utype, self.direction(d, u))
+        self.claims[u] = Train(u, utype, self.direction(d, u))
         self.trained[t] = self.trained.get(t, 0) + 1
         self.resources -= utype.cost
 

@@ -323,7 +323,7 @@ def test_claim_reading_booleans_see_this_pass(make_state):
         "for(Unit u){u.harvest(5)}",
         state,
     )
-    assert after[1][0] == "TrainToward" and 1 not in before
+    assert after[1][0] == "Train" and 1 not in before
     counted = claims(
         "for(Unit u){u.train(Worker,Up,9)} "
         "if(HasNumberOfUnits(Worker,3)) then {for(Unit u){u.harvest(1)}}",

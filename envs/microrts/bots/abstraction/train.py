@@ -2,7 +2,8 @@
 
 The producer picks, among its free neighbour cells scanned up, right, down, left, the one
 closest (Manhattan) to a resource when training a harvester, else to an enemy, replacing
-the best only on a strictly better score.
+the best only on a strictly better score. The MicroLanguage's ``train`` (the Lelis-group
+engine's Train) adds a preferred direction that wins whenever its cell is free.
 """
 
 from __future__ import annotations
@@ -27,18 +28,19 @@ __all__ = ["Train"]
 class Train(AbstractAction):
     """Produce one unit of ``utype`` next to the producer; one-shot (complete once tried)."""
 
-    __slots__ = ("utype", "done")
+    __slots__ = ("utype", "preference", "done")
 
-    def __init__(self, unit: Unit, utype: UnitType) -> None:
+    def __init__(self, unit: Unit, utype: UnitType, preference: int = -1) -> None:
         super().__init__(unit)
         self.utype = utype
+        self.preference = preference  # a direction that always wins when free; -1: none
         self.done = False
 
     def completed(self, state: GameState) -> bool:  # noqa: D102
         return self.done
 
     def key(self) -> tuple:  # noqa: D102
-        return ("Train", self.utype.id, self.done)
+        return ("Train", self.utype.id, self.preference, self.done)
 
     def _score(self, state: GameState, x: int, y: int) -> int:
         distance = 0
@@ -72,7 +74,10 @@ class Train(AbstractAction):
             (DIRECTION_LEFT, x - 1, y, x > 0),
         ):
             if ok and state.free(nx, ny):
-                score = self._score(state, nx, ny)
+                if d == self.preference:
+                    score = 1 << 30
+                else:
+                    score = self._score(state, nx, ny)
                 if score > best or best_dir == -1:
                     best = score
                     best_dir = d
