@@ -1,0 +1,177 @@
+"""``innatecoder microrts serve``: play a strategy in the Java MicroRTS through its socket AI.
+
+The ``microrts`` command group registers this with :func:`add_serve_parser`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+from typing import Any
+
+__all__ = ["add_serve_parser", "load_program_file"]
+
+
+def add_serve_parser(subparsers: Any) -> None:
+    """Attach ``serve`` to the ``microrts`` group's sub-commands."""
+    serve = subparsers.add_parser(
+        "serve",
+        help="serve a program or bot to the Java engine's SocketAI (JSON language)",
+        description="Listen for the Java MicroRTS engine's SocketAI (launch mode CLIENT, "
+        "serialization 2 = JSON) and play a MicroLanguage program, or one of this "
+        "engine's scripted bots, in its games. One game per connection; Ctrl-C stops. "
+        "See docs/microrts-bridge.md.",
+    )
+    which = serve.add_mutually_exclusive_group(required=True)
+    which.add_argument(
+        "--program",
+        metavar="FILE",
+        help="a MicroLanguage program (printed form, or the stored ';' form)",
+    )
+    which.add_argument(
+        "--bot",
+        metavar="NAME",
+        help="a scripted bot instead (WorkerRush, LightRush, ...)",
+    )
+    serve.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address to listen on (default 127.0.0.1: this machine only)",
+    )
+    serve.add_argument(
+        "--port",
+        type=int,
+        default=9898,
+        help="TCP port (default 9898, SocketAI's default; 0 picks a free one)",
+    )
+    serve.add_argument(
+        "--seed", type=int, default=0, help="seed of the program's Random / random bots"
+    )
+    serve.add_argument(
+        "--idle-timeout",
+        type=float,
+        default=300.0,
+        metavar="SECONDS",
+        help="drop a client silent this long (default 300)",
+    )
+    serve.add_argument(
+        "--max-message-mb",
+        type=float,
+        default=4.0,
+        metavar="MB",
+        help="longest protocol line accepted, in MiB (default 4)",
+    )
+    serve.add_argument(
+        "--max-clients", type=int, default=16, help="games at once (default 16)"
+    )
+    serve.add_argument(
+        "--quiet", action="store_true", help="log only problems, not every game"
+    )
+    serve.set_defaults(handler=_serve)
+
+
+def _fail(msg: str) -> int:
+    print(f"error: {msg}", file=sys.stderr)
+    return 2
+
+
+def load_program_file(path: str) -> Any:
+    """Read and parse a program file (printed form first, then the stored form).
+
+    Raises:
+        ValueError: The file cannot be read, is not UTF-8 text, or holds no program;
+            the message names the file and, for a bad program, where it went wrong.
+    """
+    from innatecoder.dsl.errors import ParseError
+    from innatecoder.dsl.microrts import parse
+    from innatecoder.dsl.microrts.stored import from_stored
+
+    p = Path(path)
+    if p.is_dir():
+        raise ValueError(f"{path}: is a folder, not a program file")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ValueError(f"{path}: no such file") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not UTF-8 text") from None
+    except OSError as exc:
+        raise ValueError(f"{path}: cannot be read ({exc.strerror})") from None
+    if not text.strip():
+        raise ValueError(f"{path}: the file is empty")
+    try:
+        return parse(text)
+    except ParseError as exc:
+        try:
+            return from_stored(text.strip())
+        except (ParseError, ValueError):
+            raise ValueError(f"{path}: not a MicroLanguage program: {exc}") from None
+
+
+def _serve(args: argparse.Namespace) -> int:
+    from innatecoder.envs.microrts.bots import make_bot
+    from innatecoder.envs.microrts.bridge import BridgeServer
+
+    if not 0 <= args.port <= 65535:
+        return _fail(f"--port must be 0..65535, got {args.port}")
+    if not args.idle_timeout > 0:
+        return _fail(f"--idle-timeout must be positive, got {args.idle_timeout}")
+    if not args.max_message_mb > 0:
+        return _fail(f"--max-message-mb must be positive, got {args.max_message_mb}")
+    if args.max_clients < 1:
+        return _fail(f"--max-clients must be at least 1, got {args.max_clients}")
+    seed = args.seed
+    if args.program is not None:
+        from innatecoder.dsl.microrts.interpreter import ProgramBot
+
+        try:
+            program = load_program_file(args.program)
+        except ValueError as exc:
+            return _fail(str(exc))
+
+        def factory() -> object:
+            return ProgramBot(program, seed=seed)
+
+        what = f"program {args.program}"
+    else:
+        try:
+            make_bot(args.bot, seed=seed)
+        except (TypeError, ValueError) as exc:
+            return _fail(str(exc))
+        name = args.bot
+
+        def factory() -> object:
+            return make_bot(name, seed=seed)
+
+        what = f"bot {args.bot}"
+    logging.basicConfig(
+        level=logging.WARNING if args.quiet else logging.INFO,
+        format="%(asctime)s %(message)s",
+        datefmt="%H:%M:%S",
+    )
+    try:
+        server = BridgeServer(
+            factory,
+            args.host,
+            args.port,
+            max_message_bytes=max(64, int(args.max_message_mb * 1024 * 1024)),
+            idle_timeout=args.idle_timeout,
+            max_clients=args.max_clients,
+        )
+    except OSError as exc:
+        return _fail(f"cannot listen on {args.host}:{args.port}: {exc.strerror or exc}")
+    print(
+        f"serving {what} on {server.host}:{server.port} for SocketAI (JSON language); "
+        "Ctrl-C stops",
+        flush=True,
+    )
+    try:
+        server.serve_forever()
+    except KeyboardInterrupt:
+        print("stopped", file=sys.stderr)
+        return 130
+    finally:
+        server.close()
+    return 0
