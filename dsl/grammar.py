@@ -21,7 +21,7 @@ from .errors import GrammarError
 if TYPE_CHECKING:
     from .ast import Node
 
-__all__ = ["Slot", "Production", "Grammar"]
+__all__ = ["Slot", "Production", "Grammar", "TemplateItem", "export_grammar"]
 
 
 @dataclass(frozen=True)
@@ -228,3 +228,214 @@ class Grammar:
 
     def __repr__(self) -> str:
         return f"Grammar(start={self.start!r}, {len(self.productions)} productions)"
+
+
+#: One item of a surface template: literal text, or the index of a child slot.
+TemplateItem = str | int
+
+_GBNF_ESCAPES = {'"': '\\"', "\\": "\\\\", "\n": "\\n", "\t": "\\t", "\r": "\\r"}
+
+
+def _literal(text: str) -> str:
+    return '"' + "".join(_GBNF_ESCAPES.get(c, c) for c in text) + '"'
+
+
+def _rule_name(text: str) -> str:
+    """A GBNF-safe rule name (llama.cpp allows letters, digits and ``-`` only)."""
+    out = "".join(c if c.isascii() and c.isalnum() else "-" for c in text)
+    return "-".join(part for part in out.split("-") if part) or "r"
+
+
+class _Exporter:
+    """Writes a grammar's rules in the GBNF/EBNF that llama.cpp and xgrammar read."""
+
+    def __init__(
+        self,
+        grammar: Grammar,
+        surface: Mapping[str, Sequence[TemplateItem]],
+        max_depth: int | None,
+        max_sequence: int | None,
+        flexible_space: bool,
+    ):
+        self.grammar = grammar
+        self.surface = surface
+        self.max_depth = max_depth
+        self.max_sequence = max_sequence
+        self.flexible_space = flexible_space
+        self.rules: dict[str, str] = {}
+        self.names: dict[tuple[Any, ...], str] = {}
+        self.used_names: set[str] = {"root", "ws", "ows"}
+        self.uses_ws = False
+        for p in grammar.productions:
+            template = surface.get(p.name)
+            if template is None:
+                if p.slots:
+                    raise GrammarError(
+                        f"surface has no template for production {p.name!r}"
+                    )
+                continue
+            slots = [i for i in template if isinstance(i, int)]
+            if sorted(slots) != list(range(len(p.slots))):
+                raise GrammarError(
+                    f"template of {p.name!r} must name each of its {len(p.slots)} "
+                    f"slots once, got {slots}"
+                )
+
+    def _fresh(self, key: tuple[Any, ...], base: str) -> str:
+        name = _rule_name(base)
+        stem, k = name, 2
+        while name in self.used_names:
+            name, k = f"{stem}-{k}", k + 1
+        self.used_names.add(name)
+        self.names[key] = name
+        return name
+
+    def _text(self, text: str) -> str:
+        if not self.flexible_space or " " not in text:
+            return _literal(text)
+        parts = []
+        for k, piece in enumerate(text.split(" ")):
+            if k and (not parts or parts[-1] != "ws"):
+                parts.append("ws")
+                self.uses_ws = True
+            if piece:
+                parts.append(_literal(piece))
+        return " ".join(parts)
+
+    def symbol(self, slot: Slot, depth: int, seq: int) -> str | None:
+        """The rule for ``slot`` with ``depth`` depth and ``seq`` statements left."""
+        key = ("symbol", slot.symbol, slot.exclude, depth, seq)
+        if key in self.names:
+            return self.names[key]
+        base = slot.symbol
+        if slot.exclude:
+            base += "-no-" + "-".join(sorted(slot.exclude))
+        if self.max_depth is not None:
+            base += f"-d{depth}"
+        if self.max_sequence is not None:
+            base += f"-s{seq}"
+        name = self._fresh(key, base)
+        alternatives = []
+        for p, _ in self.grammar.alternatives(slot.symbol):
+            if p.name in slot.exclude:
+                continue
+            if self.max_depth is not None and p.depth > depth:
+                continue
+            if p.sequence and self.max_sequence is not None and seq <= 1:
+                continue
+            body = self.production(p, depth, seq)
+            if body is not None and body not in alternatives:
+                alternatives.append(body)
+        if not alternatives:
+            del self.names[key]
+            return None
+        self.rules[name] = " | ".join(alternatives)
+        return name
+
+    def production(self, p: Production, depth: int, seq: int) -> str | None:
+        """The text of ``p`` (a literal for a terminal, else a rule of its own)."""
+        template = self.surface.get(p.name)
+        if template is None:
+            return _literal(p.name)
+        key = ("production", p.name, depth, seq)
+        if key in self.names:
+            return self.names[key]
+        base = p.name
+        if self.max_depth is not None:
+            base += f"-d{depth}"
+        if self.max_sequence is not None:
+            base += f"-s{seq}"
+        name = self._fresh(key, base)
+        self.rules[name] = ""  # reserved while the children are written
+        inner_depth = depth - p.depth if self.max_depth is not None else 0
+        fresh = self.max_sequence if self.max_sequence is not None else 0
+        rest = seq - 1 if self.max_sequence is not None else 0
+        parts = []
+        for item in template:
+            if isinstance(item, str):
+                if item:
+                    parts.append(self._text(item))
+                continue
+            slot = p.slots[item]
+            if p.sequence and item == len(p.slots) - 1:
+                child = self.symbol(slot, inner_depth, rest)
+            else:
+                child = self.symbol(slot, inner_depth, fresh)
+            if child is None:
+                del self.rules[name], self.names[key]
+                return None
+            parts.append(child)
+        if self.flexible_space:  # optional whitespace where the template has none
+            spaced: list[str] = []
+            for part in parts:
+                if spaced and "ws" not in (spaced[-1], part):
+                    spaced.append("ows")
+                    self.uses_ws = True
+                spaced.append(part)
+            parts = spaced
+        self.rules[name] = " ".join(parts) or '""'
+        return name
+
+
+def export_grammar(
+    grammar: Grammar,
+    surface: Mapping[str, Sequence[TemplateItem]],
+    *,
+    dialect: str = "gbnf",
+    max_depth: int | None = None,
+    max_sequence: int | None = None,
+    flexible_space: bool = False,
+) -> str:
+    """``grammar`` as a GBNF (llama.cpp) or EBNF (xgrammar) text for constrained decoding.
+
+    The rules come from the grammar's own productions, slots, exclusions and unit
+    rules, so there is no second copy of the language to keep in step; ``surface``
+    only says how each production is spelled.
+
+    Args:
+        grammar: the DSL.
+        surface: ``{production name: template}``; a template is a sequence of literal
+            strings and slot indices (``("WHILE (", 0, ") { ", 1, " }")``). A
+            terminal without one is spelled as its name; a production with slots
+            must have one naming each slot once.
+        dialect: ``"gbnf"`` (llama.cpp's server ``grammar`` field) or ``"ebnf"``
+            (xgrammar's ``Grammar.from_ebnf``, which vLLM also takes). The two
+            read the same notation; rule names use only letters, digits and ``-``.
+        max_depth: if given, no path from the root passes more than this many
+            depth-adding productions (their ``depth`` summed, the start counted):
+            the grammar is unrolled per level, which keeps a model from nesting
+            without end.
+        max_sequence: if given, at most this many statements in one chain.
+        flexible_space: False spells the surface's spaces exactly (one line, the
+            printers' form); True lets any run of spaces, tabs and newlines stand
+            for each space, and allows one between any two items of a template
+            (the indented printed forms, what the parsers read).
+
+    Raises:
+        GrammarError: a template is missing or malformed, or the limits leave no
+            program.
+        ValueError: an unknown dialect or a limit below 1.
+    """
+    if dialect not in ("gbnf", "ebnf"):
+        raise ValueError(f"dialect must be 'gbnf' or 'ebnf', got {dialect!r}")
+    for label, limit in (("max_depth", max_depth), ("max_sequence", max_sequence)):
+        if limit is not None and (
+            isinstance(limit, bool) or not isinstance(limit, int) or limit < 1
+        ):
+            raise ValueError(f"{label} must be a positive int or None, got {limit!r}")
+    ex = _Exporter(grammar, surface, max_depth, max_sequence, flexible_space)
+    top = ex.symbol(
+        Slot(grammar.start),
+        max_depth if max_depth is not None else 0,
+        max_sequence if max_sequence is not None else 0,
+    )
+    if top is None:
+        raise GrammarError(
+            f"no program fits max_depth={max_depth}, max_sequence={max_sequence}"
+        )
+    lines = [f"root ::= {top}"]
+    lines += [f"{name} ::= {body}" for name, body in ex.rules.items()]
+    if ex.uses_ws:
+        lines.append("ws ::= [ \\t\\n]+")
+        lines.append("ows ::= [ \\t\\n]*")
+    return "\n".join(lines) + "\n"

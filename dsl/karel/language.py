@@ -19,6 +19,7 @@ __all__ = [
     "PERCEPTIONS",
     "NUMBERS",
     "KAREL_GRAMMAR",
+    "BRACE_SURFACE",
     "KarelNode",
     "Program",
 ]
@@ -142,3 +143,15 @@ def _build() -> Grammar:
 
 #: The Karel grammar every Karel tree is built from.
 KAREL_GRAMMAR: Grammar = _build()
+
+#: How each production is spelled in the one-line brace syntax (``to_brace``), for
+#: :func:`innatecoder.dsl.grammar.export_grammar`; terminals are spelled as their names.
+BRACE_SURFACE: dict[str, tuple[str | int, ...]] = {
+    "program": ("run { ", 0, " }"),
+    "WHILE": ("WHILE (", 0, ") { ", 1, " }"),
+    "REPEAT": ("REPEAT ", 0, " { ", 1, " }"),
+    "SEQ": (0, " ", 1),
+    "IF": ("IF (", 0, ") { ", 1, " }"),
+    "IFELSE": ("IF (", 0, ") { ", 1, " } ELSE { ", 2, " }"),
+    "not": ("not (", 0, ")"),
+}

@@ -37,6 +37,7 @@ __all__ = [
     "MicroNode",
     "seq",
     "statements",
+    "text_surface",
 ]
 
 #: Unit types ``T`` (§5.1, the reference's list order).
@@ -212,3 +213,31 @@ def statements(node: Node) -> list[Node]:
         node = node.children[1]
     out.append(node)
     return out
+
+
+def text_surface() -> dict[str, tuple[str | int, ...]]:
+    """How each production is spelled in the one-line printed form (``to_text``).
+
+    For :func:`innatecoder.dsl.grammar.export_grammar`; parameter values are spelled
+    as their production names. Built on call: the spellings live in the printer.
+    """
+    from .printer import BOOLEAN_SPELLING, COMMAND_SPELLING
+
+    surface: dict[str, tuple[str | int, ...]] = {
+        "S_S": (0, " ", 1),
+        "For_S": ("for(Unit u){", 0, "}"),
+        "If_B_then_S": ("if(", 0, ") then {", 1, "}"),
+        "If_B_then_S_else_S": ("if(", 0, ") then {", 1, "} else { ", 2, "}"),
+        "Empty": ("e",),
+    }
+    calls = [(c, "u." + COMMAND_SPELLING[c], p) for c, p in COMMANDS.items()]
+    calls += [
+        (b, ("" if b in PLAYER_BOOLEANS else "u.") + BOOLEAN_SPELLING[b], p)
+        for b, p in BOOLEANS.items()
+    ]
+    for name, spelled, params in calls:
+        items: list[str | int] = [spelled + "("]
+        for i in range(len(params)):
+            items += [","] * (i > 0) + [i]
+        surface[name] = (*items, ")")
+    return surface
