@@ -18,17 +18,24 @@ def add_parser(groups: Any) -> None:
 
     play = sub.add_parser(
         "play",
-        help="play one scripted bot against another",
-        description="Play a game between two scripted bots (Java rules and tie breaks) "
-        "and print the winner (0, 1, or -1 for a draw), the length and the final units.",
+        help="play a bot or saved strategy against another",
+        description="Play a game between two players, each a scripted bot or a saved "
+        "MicroLanguage strategy (program:FILE), with the Java rules and tie breaks, "
+        "and print the winner (0, 1, or -1 for a draw), the length and the final units. "
+        "A strategy that raises during the game loses it.",
     )
     play.add_argument(
         "--map", default="basesWorkers8x8", help="shipped map name or XML path"
     )
     play.add_argument(
-        "--p0", default="WorkerRush", help="bot of player 0 (moves first)"
+        "--p0",
+        default="WorkerRush",
+        help="player 0 (moves first): a bot name, or program:FILE for a saved "
+        "strategy (printed or stored ; form)",
     )
-    play.add_argument("--p1", default="LightRush", help="bot of player 1")
+    play.add_argument(
+        "--p1", default="LightRush", help="player 1: a bot name or program:FILE"
+    )
     play.add_argument("--utt-version", type=int, default=2, choices=(1, 2, 3))
     play.add_argument(
         "--max-cycles",
@@ -91,7 +98,7 @@ def _ending(winner: int, state: Any) -> str:
 
 
 def _play(args: argparse.Namespace) -> int:
-    from innatecoder.envs.microrts.bots import make_bot, play_game
+    from innatecoder.agents.harness.microrts_games import make_player, run_game
     from innatecoder.envs.microrts.engine import (
         GameState,
         MicroRTSError,
@@ -107,8 +114,8 @@ def _play(args: argparse.Namespace) -> int:
         return _fail(problem)
     try:
         game_map = load_map(args.map)
-        bot0 = make_bot(args.p0, seed=args.seed)
-        bot1 = make_bot(args.p1, seed=args.seed + 1)
+        bot0 = make_player(args.p0, seed=args.seed)
+        bot1 = make_player(args.p1, seed=args.seed + 1)
         state = GameState.from_map(
             game_map, make_unit_type_table(args.utt_version), max_cycles=args.max_cycles
         )
@@ -129,7 +136,7 @@ def _play(args: argparse.Namespace) -> int:
                 frames.append(render_frame(s, names=names))
 
     skip = not args.no_skip and not args.gif  # a GIF wants evenly spaced frames
-    result = play_game(state, bot0, bot1, skip=skip, on_cycle=hook)
+    result = run_game(state, bot0, bot1, skip=skip, on_cycle=hook)
     units = [
         {
             "id": u.id,
@@ -157,18 +164,24 @@ def _play(args: argparse.Namespace) -> int:
         "utt_version": args.utt_version,
         "max_cycles": state.max_cycles,
         "winner": result.winner,
-        "end": _ending(result.winner, state),
+        "end": "program error" if result.error else _ending(result.winner, state),
         "cycles": result.cycles,
         "banks": list(state.banks),
         "units": units,
     }
+    if result.error:
+        out["error"] = {"player": result.error[0], "message": result.error[1]}
     if args.gif:
         out["gif"] = args.gif
         out["gif_frames"] = gif_frames
     if args.json:
         print(json.dumps(out))
     else:
-        if result.winner >= 0:
+        if result.error:
+            loser, message = result.error
+            who = f"player {result.winner} ({out[f'p{result.winner}']}) wins"
+            why = f" (player {loser}'s strategy raised {message})"
+        elif result.winner >= 0:
             who = f"player {result.winner} ({out[f'p{result.winner}']}) wins"
             why = ""
         elif out["end"] == "cycle limit":
