@@ -21,8 +21,10 @@ __all__ = [
 ]
 
 #: What a budget counts: programs evaluated (the paper's x axis, which it calls
-#: "episodes"), true env episodes, env steps, or wall-clock seconds.
-BudgetUnit = Literal["evaluations", "episodes", "steps", "seconds"]
+#: "episodes"), true env episodes, env steps, wall-clock seconds, or MicroRTS games
+#: played (a game is an episode: "games" reads the episode counter, so a MicroRTS
+#: curve can say what it counts).
+BudgetUnit = Literal["evaluations", "episodes", "steps", "seconds", "games"]
 BUDGET_UNITS: tuple[str, ...] = get_args(BudgetUnit)
 
 
@@ -94,7 +96,12 @@ class Budget:
         if len(words) > 2:
             raise ValueError(f"cannot read a budget from {text!r}")
         name = words[1] if len(words) == 2 else (unit or "evaluations")
-        aliases = {"s": "seconds", "sec": "seconds", "evals": "evaluations"}
+        aliases = {
+            "s": "seconds",
+            "sec": "seconds",
+            "evals": "evaluations",
+            "game": "games",
+        }
         name = aliases.get(name, name)
         if name not in BUDGET_UNITS:
             raise ValueError(
@@ -113,6 +120,7 @@ class Budget:
             "episodes": episodes,
             "steps": steps,
             "seconds": seconds,
+            "games": episodes,
         }[self.unit]
 
     def exhausted(

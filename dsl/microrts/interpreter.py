@@ -53,10 +53,10 @@ from ...envs.microrts.engine import (
     UnitAction,
 )
 from ...envs.microrts.engine.pathfinding import _search, java_divmod
-from ..ast import Node
+from ..ast import Node, Path
 from .language import TARGET_POLICIES, statements
 
-__all__ = ["ProgramBot", "Claimed"]
+__all__ = ["ProgramBot", "Claimed", "Usage"]
 
 _OFFSETS = {
     DIRECTION_UP: (0, -1),
@@ -424,12 +424,76 @@ def _compile_test(node: Node) -> _Test:
     return lambda p, u: u is not None and unit_test(p, u, *args)
 
 
-def _compile(node: Node) -> _Code:
-    """Closures for ``node``, built once per program (a tree walk costs more per cycle)."""
+class Usage:
+    """What a program did in the games it played: the input of pruning (§6.5).
+
+    Nodes are named by their path from the root (a sub-tree may occur twice).
+
+    Attributes:
+        used: Paths of the commands that claimed a unit at least once.
+        true: How often each ``if``'s condition held, by path.
+        false: How often it did not, by path.
+    """
+
+    __slots__ = ("used", "true", "false")
+
+    def __init__(self) -> None:
+        self.used: set[Path] = set()
+        self.true: dict[Path, int] = {}
+        self.false: dict[Path, int] = {}
+
+    def __repr__(self) -> str:
+        return f"Usage(used={sorted(self.used)}, true={self.true}, false={self.false})"
+
+
+def _counting(test: _Test, path: Path, usage: Usage) -> _Test:
+    """``test`` that counts how often it held and how often not, under ``path``."""
+    true, false = usage.true, usage.false
+
+    def run(p: _Pass, u: Unit | None) -> bool:
+        got = test(p, u)
+        counts = true if got else false
+        counts[path] = counts.get(path, 0) + 1
+        return got
+
+    return run
+
+
+def _sequence_paths(path: Path, n: int) -> list[Path]:
+    """Paths of the ``n`` statements of the right-nested chain rooted at ``path``."""
+    return [(*path, *([1] * i), 0) for i in range(n - 1)] + [(*path, *([1] * (n - 1)))]
+
+
+def _recording(command: Callable[..., None], path: Path, usage: Usage):
+    """``command`` that marks ``path`` used when it claims its unit."""
+    used = usage.used
+
+    def run(p: _Pass, v: Unit, *values: object) -> None:
+        command(p, v, *values)
+        if v in p.claims:
+            used.add(path)
+
+    return run
+
+
+def _no_else(p: _Pass, u: Unit | None) -> None:
+    """The missing else branch."""
+
+
+def _compile(node: Node, path: Path = (), usage: Usage | None = None) -> _Code:
+    """Closures for ``node``, built once per program (a tree walk costs more per cycle).
+
+    With ``usage``, the closures also record which commands claimed units and how
+    each ``if`` went (a little slower: used only for the games pruning reads).
+    """
     name = node.production.name
     kids = node.children
     if name == "S_S":
-        parts = tuple(_compile(s) for s in statements(node))
+        items = statements(node)
+        parts = tuple(
+            _compile(s, q, usage)
+            for s, q in zip(items, _sequence_paths(path, len(items)), strict=True)
+        )
 
         def run_sequence(p: _Pass, u: Unit | None) -> None:
             for part in parts:
@@ -440,6 +504,8 @@ def _compile(node: Node) -> _Code:
         body = kids[0]
         if body.type == "C":  # the common shape: a loop over one command
             command = _COMMANDS[body.production.name]
+            if usage is not None:
+                command = _recording(command, (*path, 0), usage)
             values = tuple(k.production.value for k in body.children)
 
             def run_loop_command(p: _Pass, u: Unit | None) -> None:
@@ -449,13 +515,22 @@ def _compile(node: Node) -> _Code:
                         command(p, v, *values)
 
             return run_loop_command
-        inner = _compile(body)
+        inner = _compile(body, (*path, 0), usage)
 
         def run_loop(p: _Pass, u: Unit | None) -> None:
             for v in p.own_units():
                 inner(p, v)
 
         return run_loop
+    if name in ("If_B_then_S", "If_B_then_S_else_S") and usage is not None:
+        test = _counting(_compile_test(kids[0]), path, usage)
+        then = _compile(kids[1], (*path, 1), usage)
+        other = _compile(kids[2], (*path, 2), usage) if len(kids) == 3 else _no_else
+
+        def run_if_recorded(p: _Pass, u: Unit | None) -> None:
+            (then if test(p, u) else other)(p, u)
+
+        return run_if_recorded
     if name == "If_B_then_S":
         test, then = _compile_test(kids[0]), _compile(kids[1])
 
@@ -474,6 +549,8 @@ def _compile(node: Node) -> _Code:
     if name == "Empty":
         return lambda p, u: None
     command = _COMMANDS[name]
+    if usage is not None:
+        command = _recording(command, path, usage)
     values = tuple(k.production.value for k in kids)
 
     def run_command(p: _Pass, u: Unit | None) -> None:
@@ -492,11 +569,19 @@ class ProgramBot(AbstractionLayerAI):
     Args:
         program: The program (a statement tree of the MicroLanguage).
         seed: Seeds the generator of the ``Random`` target policy.
+        usage: Record into it which commands claimed units and how each ``if`` went,
+            over every game this bot plays (what pruning reads, §6.5).
+
+    Attributes:
+        error: The exception the program raised in its last ``get_action``, if any
+            (it is re-raised: the caller decides what a program error costs).
     """
 
     name = "Program"
 
-    def __init__(self, program: Node, seed: int | None = None) -> None:
+    def __init__(
+        self, program: Node, seed: int | None = None, usage: Usage | None = None
+    ) -> None:
         super().__init__(seed)
         if not isinstance(program, Node) or program.type not in ("S", "C"):
             raise TypeError(
@@ -506,17 +591,26 @@ class ProgramBot(AbstractionLayerAI):
         self._seed = seed
         self.rng = random.Random(seed)
         self._uses_random = any(n.name == "Random" for n in program.nodes())
-        self._code = _compile(program)
+        if usage is not None and not isinstance(usage, Usage):
+            raise TypeError(f"usage must be a Usage, got {usage!r}")
+        self.usage = usage
+        self.error: Exception | None = None
+        self._code = _compile(program, (), usage)
 
     def reset(self, seed: int | None = None) -> None:
         """Start a game (reseed the ``Random`` policy: ``seed``, else the constructor's)."""
         super().reset()
         self.rng = random.Random(self._seed if seed is None else seed)
+        self.error = None
 
     def plan(self, player: int, state: GameState) -> None:
         """Interpret the program once from the root with a fresh claim map."""
         self.actions.clear()
-        self._code(_Pass(self, state, player), None)
+        try:
+            self._code(_Pass(self, state, player), None)
+        except Exception as e:
+            self.error = e
+            raise
 
     def needs_next_cycle(self) -> bool:
         """Nothing is kept between calls (the claim map starts empty every cycle)."""
