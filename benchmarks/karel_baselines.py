@@ -5,15 +5,16 @@
    same env and the same rollout settings (1 env: SB3's defaults; 8 envs: n_steps 256,
    batch 256, 4 epochs; the project's anchor is about 1.2k and 7.5k steps/s).
 2. CEM decodes+evaluations/s against SHC evaluations/s on the same task, with the
-   share of CEM's time spent decoding.
-3. The VAE's batched decoding throughput (programs/s) by batch size.
+   share of CEM's time spent decoding, once with the plain per-token decoder
+   (``decode_stepwise``, the decoder before batching) and once with ``decode``.
+3. The VAE's decoding throughput (programs/s) by batch size, both decoders.
 4. Learning: PPO's greedy score on Harvester's 16 evaluation seeds at its first and
    best curve point within ``--learn-steps`` env steps.
 
 One torch thread (two are slow and erratic on the 2-core machine). Run:
 
     python benchmarks/karel_baselines.py [--steps 16384] [--evaluations 300]
-        [--learn-steps 60000]
+        [--learn-steps 60000] [--parts ppo,search,decode,learn]
 """
 
 from __future__ import annotations
@@ -53,42 +54,53 @@ def ppo_rate(env_id: str, n_envs: int, steps: int, mlp: bool) -> float:
     return model.num_timesteps / (time.perf_counter() - t0)
 
 
-def search_rates(env_id: str, evaluations: int) -> tuple[float, float, float]:
-    """(CEM evaluations/s with decoding, CEM decode share, SHC evaluations/s)."""
+def search_rates(
+    env_id: str, evaluations: int, stepwise: bool = False
+) -> tuple[float, float, float]:
+    """(CEM evaluations/s with decoding, decode share, decodes per evaluation).
+
+    ``stepwise`` decodes with ``decode_stepwise`` (the plain per-token loop, the
+    decoder before batching) instead of ``decode``; both write the same programs.
+    """
     agent = CEM(target_return=None)
     vae = agent.vae
-    spent = [0.0]
-    decode = vae.decode
+    spent = [0.0, 0]
+    decode = vae.decode_stepwise if stepwise else vae.decode
 
-    def timed(*args, **kwargs):
+    def timed(z, *args, **kwargs):
         t = time.perf_counter()
         try:
-            return decode(*args, **kwargs)
+            return decode(z, *args, **kwargs)
         finally:
             spent[0] += time.perf_counter() - t
+            spent[1] += len(z)
 
     vae.decode = timed  # type: ignore[method-assign]
     t0 = time.perf_counter()
     cem = agent.learn(env_id, budget=evaluations, seed=0)
     cem_s = time.perf_counter() - t0
+    n = cem.final.evaluations
+    return n / cem_s, spent[0] / cem_s, spent[1] / n
+
+
+def shc_rate(env_id: str, evaluations: int) -> float:
+    """SHC evaluations/s on the same task and budget."""
     t0 = time.perf_counter()
     shc = SHC(target_return=None).learn(env_id, budget=evaluations, seed=0)
-    shc_s = time.perf_counter() - t0
-    return (
-        cem.final.evaluations / cem_s,
-        spent[0] / cem_s,
-        shc.final.evaluations / shc_s,
-    )
+    return shc.final.evaluations / (time.perf_counter() - t0)
 
 
-def decode_rate(batch: int, repeats: int) -> float:
-    """Programs/s of greedy constrained decoding of random latents."""
+def decode_rate(batch: int, repeats: int, stepwise: bool = False) -> float:
+    """Programs/s of greedy constrained decoding of random latents (no cache hits)."""
     vae = load_vae()
+    decode = vae.decode_stepwise if stepwise else vae.decode
     g = torch.Generator().manual_seed(0)
     z = [torch.randn(batch, vae.config.latent, generator=g) for _ in range(repeats)]
+    decode(z[0])  # warm-up (weight tables)
+    vae._programs.clear()
     t0 = time.perf_counter()
     for v in z:
-        vae.decode(v)
+        decode(v)
     return batch * repeats / (time.perf_counter() - t0)
 
 
@@ -101,39 +113,74 @@ def ppo_learning(env_id: str, steps: int) -> tuple[float, float, int]:
 
 
 def main() -> None:
-    """Print the three tables."""
+    """Print the tables of the parts asked for."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=16_384, help="PPO env steps")
     parser.add_argument("--evaluations", type=int, default=300, help="CEM/SHC budget")
     parser.add_argument("--learn-steps", type=int, default=60_000, help="PPO run")
+    parser.add_argument(
+        "--parts",
+        default="ppo,search,decode,learn",
+        help="comma-separated subset of ppo,search,decode,learn",
+    )
     args = parser.parse_args()
+    parts = set(args.parts.split(","))
+    unknown = parts - {"ppo", "search", "decode", "learn"}
+    if unknown:
+        parser.error(f"unknown --parts {sorted(unknown)}")
     torch.set_num_threads(1)
+    if "ppo" in parts:
+        ppo_table(args.steps)
+    if "search" in parts:
+        search_table(args.evaluations)
+    if "decode" in parts:
+        decode_table()
+    if "learn" in parts:
+        first, best, steps = ppo_learning("Karel-Harvester-v0", args.learn_steps)
+        print(
+            f"\nPPO learning, Harvester: score {first:.3f} at the first curve point, "
+            f"best {best:.3f} within {steps:,} env steps"
+        )
 
+
+def ppo_table(steps: int) -> None:
+    """PPO env steps/s, ours beside stock SB3."""
     print("PPO env steps/s (DummyVecEnv, 1 torch thread)")
     print(f"{'task':12s} {'envs':>4s} {'PPO SmallGridCNN':>17s} {'SB3 MlpPolicy':>14s}")
     for task in ("Harvester", "CleanHouse"):
         env_id = f"Karel-{task}-v0"
         for n in (1, 8):
-            ours = ppo_rate(env_id, n, args.steps, mlp=False)
-            stock = ppo_rate(env_id, n, args.steps, mlp=True)
+            ours = ppo_rate(env_id, n, steps, mlp=False)
+            stock = ppo_rate(env_id, n, steps, mlp=True)
             print(f"{task:12s} {n:4d} {ours:17,.0f} {stock:14,.0f}")
 
-    print("\nSearch evaluations/s (16 episodes each), Harvester")
-    cem, share, shc = search_rates("Karel-Harvester-v0", args.evaluations)
-    print(
-        f"CEM decode+evaluate {cem:8.1f}/s  (decoding {100 * share:.0f}% of the time)"
-    )
-    print(f"SHC evaluate        {shc:8.1f}/s")
 
+def search_table(evaluations: int) -> None:
+    """CEM with either decoder beside SHC."""
+    print("\nSearch evaluations/s (16 episodes each), 1 seed")
+    print(
+        f"{'task':20s} {'SHC':>7s} {'CEM stepwise':>13s} {'(decode)':>9s} "
+        f"{'CEM batched':>12s} {'(decode)':>9s} {'decodes/eval':>13s}"
+    )
+    for task in ("Harvester", "StairClimberSparse", "CleanHouse"):
+        env_id = f"Karel-{task}-v0"
+        shc = shc_rate(env_id, evaluations)
+        old, old_share, _ = search_rates(env_id, evaluations, stepwise=True)
+        new, new_share, per = search_rates(env_id, evaluations)
+        print(
+            f"{task:20s} {shc:7.1f} {old:13.1f} {100 * old_share:8.0f}% "
+            f"{new:12.1f} {100 * new_share:8.0f}% {per:13.1f}"
+        )
+
+
+def decode_table() -> None:
+    """Decoding throughput of both decoders by batch size."""
     print("\nVAE greedy constrained decoding, programs/s")
+    print(f"{'batch':>5s} {'stepwise':>9s} {'batched':>8s}")
     for batch, repeats in ((1, 64), (32, 8), (256, 2)):
-        print(f"batch {batch:4d}: {decode_rate(batch, repeats):8.0f}")
-
-    first, best, steps = ppo_learning("Karel-Harvester-v0", args.learn_steps)
-    print(
-        f"\nPPO learning, Harvester: score {first:.3f} at the first curve point, "
-        f"best {best:.3f} within {steps:,} env steps"
-    )
+        old = decode_rate(batch, repeats, stepwise=True)
+        new = decode_rate(batch, repeats)
+        print(f"{batch:5d} {old:9.0f} {new:8.0f}")
 
 
 if __name__ == "__main__":

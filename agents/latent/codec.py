@@ -19,7 +19,7 @@ import numpy as np
 from innatecoder.dsl.ast import Node
 from innatecoder.dsl.grammar import Grammar, Production
 
-__all__ = ["DecodeState", "ProgramCodec"]
+__all__ = ["BatchDecodeState", "DecodeState", "ProgramCodec"]
 
 
 @dataclass
@@ -86,6 +86,68 @@ class DecodeState:
                 self.stack.append(_Open(key, depth, child_seq))
 
 
+class BatchDecodeState:
+    """Many programs decoded in step, as arrays (``DecodeState`` without the Python loop).
+
+    Row ``i`` holds program ``i``'s stack of open slots (key, parent depth, child
+    sequence count) and its token and node counts; ``limits`` and ``push`` act on a
+    set of rows at once with the same rules as ``DecodeState``, so one decoder step
+    of a whole population costs a few array operations.
+
+    Args:
+        codec: The codec whose grammar and caps apply.
+        n: Programs in the batch.
+    """
+
+    def __init__(self, codec: ProgramCodec, n: int) -> None:
+        self.codec = codec
+        # A stack never holds more slots than the nodes still allowed plus one
+        # production's slots.
+        cap = codec.max_length + int(codec.n_slots.max()) + 1
+        self.keys = np.zeros((n, cap), dtype=np.int64)
+        self.depths = np.zeros((n, cap), dtype=np.int64)
+        self.child_seq = np.zeros((n, cap), dtype=np.int64)
+        self.keys[:, 0] = codec.root_key
+        self.size = np.ones(n, dtype=np.int64)
+        self.tokens = np.zeros(n, dtype=np.int64)
+        self.length = np.zeros(n, dtype=np.int64)
+
+    @property
+    def done(self) -> np.ndarray:
+        """Bool per row: every slot of that program is filled."""
+        return self.size == 0
+
+    def masks(self, rows: np.ndarray) -> np.ndarray:
+        """Bool masks ``(len(rows), V)`` of the productions allowed next in ``rows``."""
+        c = self.codec
+        pending = self.size[rows]
+        mask = c.slot_masks[self.keys[rows, pending - 1]]
+        tokens_left = c.max_tokens - self.tokens[rows] - pending
+        length_left = c.max_length - self.length[rows] - pending
+        mask &= c.token_cost <= tokens_left[:, None]
+        mask &= c.n_slots <= length_left[:, None]
+        return mask
+
+    def push(self, rows: np.ndarray, tokens: np.ndarray) -> None:
+        """Fill the top slot of each row in ``rows`` with its production in ``tokens``."""
+        c = self.codec
+        top = self.size[rows] - 1
+        depth = self.depths[rows, top] + c.prod_depth[tokens]
+        parent_seq = self.child_seq[rows, top]
+        is_seq = c.prod_sequence[tokens]
+        allow_depth = (depth < c.max_depth).astype(np.int64)
+        allow_seq = (~(is_seq & (parent_seq + 1 >= c.max_sequence))).astype(np.int64)
+        # Every row writes all its push slots; those past its new size are unused.
+        r = rows[:, None]
+        pos = top[:, None] + np.arange(c.push_keys.shape[3])
+        self.keys[r, pos] = c.push_keys[tokens, allow_depth, allow_seq]
+        self.depths[r, pos] = depth[:, None]
+        self.child_seq[r, pos] = np.where(is_seq, parent_seq + 1, 1)[:, None]
+        self.tokens[rows] += c.prod_tokens[tokens]
+        self.length[rows] += 1
+        self.size[rows] = top + c.n_slots[tokens]
+
+
 class ProgramCodec:
     """Token encoding of a grammar's programs, with the per-step validity mask.
 
@@ -145,6 +207,17 @@ class ProgramCodec:
         masks.append(root)
         self.root_key = len(masks) - 1
         self.slot_masks = np.stack(masks)
+        # The same tables as arrays, for BatchDecodeState.
+        self.prod_depth = np.array([p.depth for p in prods], dtype=np.int64)
+        self.prod_tokens = np.array([p.tokens for p in prods], dtype=np.int64)
+        self.prod_sequence = np.array([p.sequence for p in prods], dtype=bool)
+        # push_keys[p, d, q, j]: the j-th slot key pushed for production p (its last
+        # slot first, so the first slot ends on top), 0 past its slots.
+        most = max(int(self.n_slots.max()), 1)
+        self.push_keys = np.zeros((self.vocab_size, 2, 2, most), np.int64)
+        for (p_index, i, d, q), key in self.key_of.items():
+            j = len(prods[p_index].slots) - 1 - i
+            self.push_keys[p_index, int(d), int(q), j] = key
 
     def _mask_of(self, choice: object) -> np.ndarray:
         mask = np.zeros(self.vocab_size, dtype=bool)
@@ -216,3 +289,7 @@ class ProgramCodec:
     def new_state(self) -> DecodeState:
         """An empty decode (only the root slot is open)."""
         return DecodeState(self)
+
+    def new_batch(self, n: int) -> BatchDecodeState:
+        """``n`` empty decodes, stepped together."""
+        return BatchDecodeState(self, n)

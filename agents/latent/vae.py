@@ -24,6 +24,9 @@ from innatecoder.dsl.ast import Node
 
 __all__ = ["VAEConfig", "ProgramVAE", "WeightsError", "load_vae", "save_vae"]
 
+#: Distinct decoded token sequences whose trees ``ProgramVAE.program_of`` keeps.
+PROGRAM_CACHE_SIZE = 100_000
+
 
 class WeightsError(RuntimeError):
     """A weights file is missing, unreadable or does not fit the model."""
@@ -91,6 +94,8 @@ class ProgramVAE(nn.Module):
         self.register_buffer(
             "n_slots", torch.from_numpy(self.codec.n_slots), persistent=False
         )
+        self._programs: dict[tuple[int, ...], Node] = {}
+        self._tables: tuple[Any, ...] | None = None
 
     # -- encoder ---------------------------------------------------------------------
     def encode_tokens(
@@ -150,6 +155,60 @@ class ProgramVAE(nn.Module):
         logits = self.out(out)
         return logits.masked_fill(~self.masks(limits), float("-inf"))
 
+    def _check_latents(self, z: torch.Tensor | np.ndarray) -> torch.Tensor:
+        z = torch.as_tensor(z, dtype=torch.float32)
+        if z.dim() == 1:
+            z = z.unsqueeze(0)
+        if z.dim() != 2 or z.shape[1] != self.config.latent:
+            raise ValueError(
+                f"latent vectors must have shape (B, {self.config.latent}), "
+                f"got {tuple(z.shape)}"
+            )
+        return z
+
+    def program_of(self, tokens: Sequence[int]) -> Node:
+        """The tree of a decoded token sequence, built once per distinct sequence.
+
+        Many latent vectors decode to the same program (CEM's late generations are
+        mostly repeats), so the trees are cached; a tree is immutable and caches its
+        canonical text, so the evaluator's key is computed once too.
+        """
+        key = tuple(tokens)
+        program = self._programs.get(key)
+        if program is None:
+            if len(self._programs) >= PROGRAM_CACHE_SIZE:
+                del self._programs[next(iter(self._programs))]
+            program = self._programs[key] = self.codec.decode(key, check=False)
+        return program
+
+    def _decoder_tables(self) -> tuple[Any, ...]:
+        """The decoder's weights in the form ``decode`` steps with, kept until they change.
+
+        The key is each parameter's identity and in-place version counter, so an
+        optimiser step (training evaluates with ``decode``) rebuilds the tables.
+        """
+        params = (
+            self.embedding.weight,
+            *self.decoder.parameters(),
+            *self.out.parameters(),
+        )
+        key = tuple((id(p), p._version) for p in params)
+        if self._tables is None or self._tables[0] != key:
+            e = self.config.embed
+            gru = self.decoder
+            w_ih = gru.weight_ih_l0.detach()
+            self._tables = (
+                key,
+                (self.embedding.weight.detach() @ w_ih[:, :e].T).numpy(),
+                w_ih[:, e:].T.contiguous(),
+                gru.bias_ih_l0.detach().clone(),
+                gru.weight_hh_l0.detach().T.contiguous(),
+                gru.bias_hh_l0.detach().clone(),
+                self.out.weight.detach().T.contiguous(),
+                self.out.bias.detach().clone(),
+            )
+        return self._tables[1:]
+
     @torch.no_grad()
     def decode(
         self,
@@ -159,20 +218,72 @@ class ProgramVAE(nn.Module):
     ) -> list[Node]:
         """Programs for a batch of latent vectors ``(B, latent)``, always valid.
 
+        The GRU step is written out for the whole batch: the latent's share of the
+        input projection is computed once per program and the token's share is a
+        table row, so a step is one ``(B, H) x (H, 3H)`` product plus a few array
+        operations; the grammar stacks advance as arrays (``BatchDecodeState``) and
+        finished programs leave the batch. Greedy programs are those of
+        ``decode_stepwise``, the plain per-token loop over ``nn.GRU``.
+
         Args:
             z: Latent vectors.
             greedy: Take the most likely allowed production at each step (what CEM
                 uses: a vector always decodes to the same program); else sample.
             generator: Torch generator for sampling.
         """
-        z = torch.as_tensor(z, dtype=torch.float32)
-        if z.dim() == 1:
-            z = z.unsqueeze(0)
-        if z.dim() != 2 or z.shape[1] != self.config.latent:
-            raise ValueError(
-                f"latent vectors must have shape (B, {self.config.latent}), "
-                f"got {tuple(z.shape)}"
+        z = self._check_latents(z)
+        token_in, w_iz, b_ih, w_hh, b_hh, w_out, b_out = self._decoder_tables()
+        b, hidden = z.shape[0], self.config.hidden
+        z_in = torch.addmm(b_ih, z, w_iz).numpy()  # (B, 3H), fixed per program
+        h = torch.tanh(self.from_z(z)).numpy()
+        state = self.codec.new_batch(b)
+        out = np.full((b, self.config.max_length), self.codec.pad, dtype=np.int64)
+        rows = np.arange(b)
+        prev = np.full(b, self.codec.bos, dtype=np.int64)
+        for step in range(self.config.max_length):
+            gi = token_in[prev] + z_in
+            gh = torch.addmm(b_hh, torch.from_numpy(h), w_hh).numpy()
+            reset_update = 1.0 / (
+                1.0 + np.exp(-(gi[:, : 2 * hidden] + gh[:, : 2 * hidden]))
             )
+            new = np.tanh(
+                gi[:, 2 * hidden :] + reset_update[:, :hidden] * gh[:, 2 * hidden :]
+            )
+            update = reset_update[:, hidden:]
+            h = (1.0 - update) * new + update * h
+            logits = torch.addmm(b_out, torch.from_numpy(h), w_out).numpy()
+            logits[~state.masks(rows)] = -np.inf
+            if greedy:
+                tokens = logits.argmax(axis=1)
+            else:
+                probs = torch.softmax(torch.from_numpy(logits), dim=1)
+                tokens = torch.multinomial(probs, 1, generator=generator)[:, 0].numpy()
+            out[rows, step] = tokens
+            state.push(rows, tokens)
+            live = ~state.done[rows]
+            if not live.all():
+                if not live.any():
+                    break
+                rows, h, z_in, tokens = rows[live], h[live], z_in[live], tokens[live]
+            prev = tokens
+        else:  # unreachable: the length cap closes every program in time
+            raise AssertionError("decoding ran past max_length")
+        lengths = state.length
+        return [self.program_of(out[i, : lengths[i]].tolist()) for i in range(b)]
+
+    @torch.no_grad()
+    def decode_stepwise(
+        self,
+        z: torch.Tensor | np.ndarray,
+        greedy: bool = True,
+        generator: torch.Generator | None = None,
+    ) -> list[Node]:
+        """``decode`` as the plain loop: ``nn.GRU`` per step, one ``DecodeState`` each.
+
+        Slow (Python per token and program); kept as the reference ``decode`` is
+        tested against and the benchmark's before figure.
+        """
+        z = self._check_latents(z)
         b = z.shape[0]
         states = [self.codec.new_state() for _ in range(b)]
         h = torch.tanh(self.from_z(z)).unsqueeze(0)

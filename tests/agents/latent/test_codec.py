@@ -65,6 +65,37 @@ def test_any_masked_choice_sequence_is_a_valid_program(seed, bias):
     assert program.tokens <= 45 and program.depth <= 4 and program.max_sequence <= 6
 
 
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32), st.floats(0.0, 1.0))
+def test_batch_state_masks_match_the_single_state(seed, bias):
+    """BatchDecodeState allows exactly what DecodeState allows, row by row, each step."""
+    import numpy as np
+
+    rng = random.Random(seed)
+    n = 6
+    singles = [CODEC.new_state() for _ in range(n)]
+    batch = CODEC.new_batch(n)
+    rows = np.arange(n)
+    for _ in range(CODEC.max_length):
+        rows = rows[~batch.done[rows]]
+        assert [i for i in range(n) if not singles[i].done] == rows.tolist()
+        if not len(rows):
+            break
+        masks = batch.masks(rows)
+        picks = []
+        for row, mask in zip(rows, masks, strict=True):
+            assert (mask == singles[row].mask()).all()
+            allowed = mask.nonzero()[0]
+            picks.append(
+                int(allowed[0 if rng.random() < bias else rng.randrange(len(allowed))])
+            )
+        batch.push(rows, np.array(picks))
+        for row, t in zip(rows, picks, strict=True):
+            singles[row].push(t)
+    assert batch.done.all()
+    assert batch.length.tolist() == [len(s.out) for s in singles]
+
+
 def test_importing_the_latent_package_does_not_import_torch():
     """innatecoder.agents.latent, cem, ppo and hprl_ppo load torch only when used."""
     code = (

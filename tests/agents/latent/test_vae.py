@@ -24,8 +24,8 @@ from innatecoder.agents.latent.vae import (  # noqa: E402
 from innatecoder.dsl.karel import parse  # noqa: E402
 
 #: The shipped weights must reconstruct at least this share of their held-out
-#: programs exactly (greedy decode of the posterior mean). Measured: 0.448 on the 500
-#: shipped in held_out.txt, 0.4174 on all 5,000 held out (vae.json).
+#: programs exactly (greedy decode of the posterior mean). Measured: 0.644 on the 500
+#: shipped in held_out.txt, 0.626 on all 5,000 held out (vae.json).
 ROUND_TRIP_THRESHOLD = 0.6
 
 WEIGHTS = default_weights_path()
@@ -57,6 +57,35 @@ def test_random_latents_always_decode_to_valid_programs(vae, seed, scale):
         assert parse(program.to_leaps()) == program
         assert program.tokens <= 45 and program.depth <= 4
         assert program.max_sequence <= 6
+
+
+@pytest.mark.parametrize("scale", [0.3, 1.0, 3.0])
+def test_batched_decode_writes_the_stepwise_programs(vae, scale):
+    """The batched GRU decode gives the plain nn.GRU loop's program for each latent."""
+    z = torch.randn(200, vae.config.latent, generator=torch.Generator().manual_seed(7))
+    z = z * scale
+    assert vae.decode(z) == vae.decode_stepwise(z)
+
+
+def test_a_latent_decodes_to_the_same_program_alone_or_in_a_batch(vae):
+    """Batch size and company do not change a vector's program (CEM relies on it)."""
+    z = torch.randn(40, vae.config.latent, generator=torch.Generator().manual_seed(8))
+    together = vae.decode(z)
+    assert [vae.decode(v)[0] for v in z[:10]] == together[:10]
+    assert vae.decode(z.flip(0)) == together[::-1]
+
+
+def test_decode_follows_changed_weights():
+    """The decoder's cached weight tables are rebuilt after an in-place update."""
+    model = load_vae()
+    z = torch.randn(30, model.config.latent, generator=torch.Generator().manual_seed(9))
+    before = model.decode(z)
+    with torch.no_grad():
+        while_ = next(p for p in model.codec.grammar.productions if p.name == "WHILE")
+        model.out.bias[while_.index] += 50.0
+    after = model.decode(z)
+    assert after == model.decode_stepwise(z)
+    assert after != before
 
 
 def test_decode_checks_the_latent_shape(vae):
