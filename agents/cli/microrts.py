@@ -12,8 +12,13 @@ __all__ = ["add_parser"]
 
 
 def add_parser(groups: Any) -> None:
-    """Attach the ``microrts`` group: ``play`` and ``replay-trace``."""
-    group = groups.add_parser("microrts", help="MicroRTS: play bots, replay traces")
+    """Attach the ``microrts`` group: ``play``, ``compare`` and ``replay-trace``."""
+    from innatecoder.agents.harness.microrts_compare import add_microrts_compare_parser
+
+    group = groups.add_parser(
+        "microrts",
+        help="MicroRTS: play bots and strategies, compare agents, replay traces",
+    )
     sub = group.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     play = sub.add_parser(
@@ -60,6 +65,11 @@ def add_parser(groups: Any) -> None:
         help="ask the bots every cycle (same result; skipping busy cycles is faster)",
     )
     play.set_defaults(handler=_play)
+
+    add_microrts_compare_parser(sub)
+    from innatecoder.agents.cli.microrts_serve import add_serve_parser
+
+    add_serve_parser(sub)
 
     replay = sub.add_parser(
         "replay-trace",

@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +17,9 @@ from innatecoder.agents.harness.registry import AGENTS, KAREL_TASKS, AgentSpec
 from innatecoder.agents.types import BUDGET_UNITS, Budget
 
 __all__ = [
+    "CORPUS_AGENTS",
     "KAREL_TASKS",
+    "add_param_arguments",
     "add_compare_parser",
     "add_run_parser",
     "agent_specs",
@@ -26,6 +28,9 @@ __all__ = [
 
 #: Agents that take the model's programs (``programs=``) from ``--options-file``.
 _USES_PROGRAMS = {"ic", "fm"}
+
+#: Bundled agents that take a corpus (``corpus=``), which ``--corpus NAME`` sets.
+CORPUS_AGENTS: tuple[str, ...] = ("ic", "liss-r", "fm")
 
 
 def _first(reasons: Sequence[str], count: int = 3, width: int = 100) -> str:
@@ -93,14 +98,21 @@ def agent_specs(
     params: Sequence[str] = (),
     programs: Sequence[str] | None = None,
     common: dict[str, Any] | None = None,
+    *,
+    registry: Mapping[str, str] = AGENTS,
+    corpus: str | None = None,
 ) -> list[AgentSpec]:
     """Agent specs from CLI names and ``AGENT.KEY=VALUE`` parameters.
 
     Args:
-        names: Short names (``AGENTS``) or ``module:Class``/``file.py:Class``.
+        names: Short names (``registry``) or ``module:Class``/``file.py:Class``.
         params: ``AGENT.KEY=VALUE`` settings (VALUE read as JSON when it parses).
         programs: Model programs for IC and FM (and their count for LISS-r).
         common: Keyword arguments for every bundled agent.
+        registry: Short names -> import paths: the Karel ``AGENTS`` (whose specs keep
+            the short name as their target) or another domain's (full paths).
+        corpus: ``--corpus NAME``: the same as ``--param A.corpus=NAME`` for each
+            bundled agent of ``CORPUS_AGENTS`` (an explicit ``--param`` wins).
     """
     per_agent: dict[str, dict[str, Any]] = {}
     labels = {n: n.rsplit(":", 1)[-1] for n in names}
@@ -117,18 +129,23 @@ def agent_specs(
     specs = []
     for n in names:
         kwargs: dict[str, Any] = {}
-        bundled = n.lower() in AGENTS
+        bundled = n.lower() in registry
         if bundled:
             kwargs.update(common or {})
+            if corpus is not None and n.lower() in CORPUS_AGENTS:
+                kwargs["corpus"] = corpus
             if programs is not None and n.lower() in _USES_PROGRAMS:
                 kwargs["programs"] = list(programs)
             if programs is not None and n.lower() == "liss-r":
                 kwargs["n_programs"] = len(programs)
         kwargs.update(per_agent.get(n, {}))
         kwargs.update(per_agent.get(labels[n], {}) if labels[n] != n else {})
+        target = n
+        if bundled:
+            target = n.lower() if registry is AGENTS else registry[n.lower()]
         specs.append(
             AgentSpec(
-                n.lower() if bundled else n,
+                target,
                 kwargs,
                 labels[n].lower() if bundled else labels[n],
             )
@@ -176,12 +193,25 @@ def _add_common(p: argparse.ArgumentParser) -> None:
         help="programs for IC and FM instead of the bundled corpus: one per line "
         '(either syntax) or id,"program" lines',
     )
+    add_param_arguments(p, "ic.epsilon=0.2 or shc.k=1000")
+
+
+def add_param_arguments(p: argparse.ArgumentParser, example: str) -> None:
+    """``--param AGENT.KEY=VALUE`` (repeatable) and ``--corpus NAME``."""
     p.add_argument(
         "--param",
         action="append",
         default=[],
         metavar="AGENT.KEY=VALUE",
-        help="an agent setting, e.g. ic.epsilon=0.2 or shc.k=1000 (repeatable)",
+        help=f"an agent setting, e.g. {example} (repeatable)",
+    )
+    p.add_argument(
+        "--corpus",
+        default=None,
+        metavar="NAME",
+        help="the model-answer corpus of ic, liss-r and fm (same as --param "
+        "ic.corpus=NAME --param liss-r.corpus=NAME --param fm.corpus=NAME); "
+        "default: each agent's own (the bundled hand-written one)",
     )
 
 
@@ -242,7 +272,9 @@ def _compare(args: argparse.Namespace) -> int:
     try:
         tasks = list(KAREL_TASKS) if args.tasks.strip() == "all" else _split(args.tasks)
         programs = read_program_file(args.options_file) if args.options_file else None
-        specs = agent_specs(_split(args.agents), args.param, programs)
+        specs = agent_specs(
+            _split(args.agents), args.param, programs, corpus=args.corpus
+        )
         budget = Budget.coerce(args.budget, args.budget_unit)
         axes = _split(args.x_axis)
         for a in axes:
@@ -314,7 +346,7 @@ def _run(args: argparse.Namespace) -> int:
 
     try:
         programs = read_program_file(args.options_file) if args.options_file else None
-        (spec,) = agent_specs([args.agent], args.param, programs)
+        (spec,) = agent_specs([args.agent], args.param, programs, corpus=args.corpus)
         budget = Budget.coerce(args.budget, args.budget_unit)
         if args.out:
             (run,) = plan_runs([args.task], [spec], [args.seed], budget, args.out)

@@ -17,7 +17,14 @@ from typing import Any
 
 from innatecoder.envs.karel import PAPER_TASKS
 
-__all__ = ["AGENTS", "KAREL_TASKS", "AgentSpec", "build_agent", "resolve_factory"]
+__all__ = [
+    "AGENTS",
+    "KAREL_TASKS",
+    "MICRORTS_AGENTS",
+    "AgentSpec",
+    "build_agent",
+    "resolve_factory",
+]
 
 #: The ten tasks of the paper's Karel experiment, in its order.
 KAREL_TASKS: tuple[str, ...] = PAPER_TASKS
@@ -33,6 +40,16 @@ AGENTS: dict[str, str] = {
     "cebs": "innatecoder.agents.cem:CEBS",
     "ppo": "innatecoder.agents.ppo:PPO",
     "hprl-ppo": "innatecoder.agents.hprl_ppo:HPRLPPO",
+}
+
+#: Short names of the bundled MicroRTS agents (self-play program search, learning on a
+#: map name with a budget in games) -> import paths of their classes.
+MICRORTS_AGENTS: dict[str, str] = {
+    "ic": "innatecoder.agents.microrts:InnateCoderRTS",
+    "shc": "innatecoder.agents.microrts:SelfPlaySHC",
+    "liss-o": "innatecoder.agents.microrts:LISSOnlineRTS",
+    "liss-r": "innatecoder.agents.microrts:LISSRandomRTS",
+    "fm": "innatecoder.agents.microrts:FoundationModelRTS",
 }
 
 

@@ -96,6 +96,9 @@ class RunSpec:
         seed: The run's seed.
         budget: The run's budget.
         out_dir: The sweep's output folder.
+        domain: ``"karel"`` (``env_id`` is a gymnasium id) or ``"microrts"``
+            (``env_id`` is a map; a row is written whenever the output program
+            changes, since a self-play score is not a best-so-far).
     """
 
     task: str
@@ -104,6 +107,7 @@ class RunSpec:
     seed: int
     budget: Budget
     out_dir: str
+    domain: str = "karel"
 
     @property
     def folder(self) -> Path:
@@ -127,7 +131,7 @@ class RunSpec:
 
     def describe(self) -> dict[str, Any]:
         """What identifies the run's settings (compared on resume)."""
-        return {
+        settings = {
             "task": self.task,
             "env_id": self.env_id,
             "agent": self.agent.target,
@@ -135,6 +139,9 @@ class RunSpec:
             "seed": self.seed,
             "budget": {"amount": self.budget.amount, "unit": self.budget.unit},
         }
+        if self.domain != "karel":  # Karel runs on disk keep their old settings
+            settings["domain"] = self.domain
+        return settings
 
     def finished(self) -> bool:
         """Whether a finished, undamaged run with the same settings is on disk.
@@ -234,10 +241,15 @@ def _same_float(a: float, b: float) -> bool:
 
 
 class CsvCurveWriter(BaseCallback):
-    """Append a row per new best to a CSV file, flushed at once, plus a final row."""
+    """Append a row per new best to a CSV file, flushed at once, plus a final row.
 
-    def __init__(self, path: Path) -> None:
+    With ``on_program_change``, a point whose best program differs from the last row's
+    is written too (self-play: the output program changes without a "new best").
+    """
+
+    def __init__(self, path: Path, on_program_change: bool = False) -> None:
         self.path = path
+        self.on_program_change = on_program_change
         self.rows = 0
         self.last: LearningCurvePoint | None = None
         self.latest: LearningCurvePoint | None = None
@@ -267,7 +279,12 @@ class CsvCurveWriter(BaseCallback):
 
     def _on_evaluation(self, point: LearningCurvePoint) -> bool:
         self.latest = point
-        if point.improved or self.rows == 0:
+        changed = (
+            self.on_program_change
+            and self.last is not None
+            and point.best_program != self.last.best_program
+        )
+        if point.improved or self.rows == 0 or changed:
             self.write(point)
         return True
 
@@ -330,10 +347,9 @@ def execute_run(
         progress_interval: Seconds between two ``progress`` calls.
     """
     import innatecoder.envs  # noqa: F401  (registers the Karel ids in this process)
-    from innatecoder.agents.evaluation import evaluate_policy
 
     agent = build_agent(spec.agent)
-    writer = CsvCurveWriter(spec.part_path)
+    writer = CsvCurveWriter(spec.part_path, on_program_change=spec.domain != "karel")
     callback: list[BaseCallback] = [writer]
     if progress is not None:
         callback.append(_ProgressReporter(spec.budget, progress, progress_interval))
@@ -342,7 +358,14 @@ def execute_run(
         policy = agent.learn(
             spec.env_id, budget=spec.budget, seed=spec.seed, callback=callback
         )
+        if writer.latest is None and spec.domain != "karel":
+            raise ValueError(
+                f"agent {spec.agent.label!r} reported no learning-curve point on "
+                f"{spec.env_id}; a MicroRTS agent must call its callback"
+            )
         if writer.latest is None:
+            from innatecoder.agents.evaluation import evaluate_policy
+
             info = RunInfo(spec.agent.label, spec.env_id, spec.seed, spec.budget)
             monitor = RunMonitor(spec.budget, None, info, target_return=None)
             result = evaluate_policy(policy, spec.env_id)

@@ -170,12 +170,15 @@ def plan_runs(
     budget: BudgetLike,
     out_dir: str,
     env_id_of_task: Callable[[str], str] = karel_env_id,
+    check_env: Callable[[str, str], None] | None = check_env_id,
+    domain: str = "karel",
 ) -> list[RunSpec]:
     """Every (task, agent, seed) of a sweep, tasks outermost.
 
     Every name is checked here, before any run starts: each task must map to a registered
-    env, each agent target must resolve, and tasks, agent labels and seeds must be
-    distinct (a repeat would write the same files twice).
+    env (``check_env``; for MicroRTS ``env_id_of_task`` checks the map), each agent
+    target must resolve, and tasks, agent labels and seeds must be distinct (a repeat
+    would write the same files twice). ``domain`` goes into every ``RunSpec``.
 
     Raises:
         ValueError: An empty grid, a repeat or an unknown task or agent (the message
@@ -193,12 +196,21 @@ def plan_runs(
     _no_repeats("seeds", seed_list)
     b = Budget.coerce(budget)
     env_ids = {t: env_id_of_task(t) for t in tasks}
-    for t, env_id in env_ids.items():
-        check_env_id(env_id, t)
+    if check_env is not None:
+        for t, env_id in env_ids.items():
+            check_env(env_id, t)
     for a in agents:
         resolve_factory(a.target)
     return [
-        RunSpec(task=t, env_id=env_ids[t], agent=a, seed=s, budget=b, out_dir=out_dir)
+        RunSpec(
+            task=t,
+            env_id=env_ids[t],
+            agent=a,
+            seed=s,
+            budget=b,
+            out_dir=out_dir,
+            domain=domain,
+        )
         for t in tasks
         for a in agents
         for s in seed_list
@@ -226,7 +238,12 @@ class _SweepBar:
         total = sum(self.sizes)
         whole = self.unit not in (None, "seconds") and float(total).is_integer()
         self.whole = whole
-        label = {"evaluations": "eval", "episodes": "ep", "steps": "step"}
+        label = {
+            "evaluations": "eval",
+            "episodes": "ep",
+            "steps": "step",
+            "games": "game",
+        }
         self.bar = tqdm(
             total=int(total) if whole else total,
             desc="sweep",
