@@ -69,6 +69,12 @@ def add_serve_parser(subparsers: Any) -> None:
     serve.add_argument(
         "--quiet", action="store_true", help="log only problems, not every game"
     )
+    serve.add_argument(
+        "--no-warm-up",
+        action="store_true",
+        help="skip the short warm-up game (it compiles path-finding before a client "
+        "waits on it)",
+    )
     serve.set_defaults(handler=_serve)
 
 
@@ -112,7 +118,7 @@ def load_program_file(path: str) -> Any:
 
 def _serve(args: argparse.Namespace) -> int:
     from innatecoder.envs.microrts.bots import make_bot
-    from innatecoder.envs.microrts.bridge import BridgeServer
+    from innatecoder.envs.microrts.bridge import BridgeServer, warm_up
 
     if not 0 <= args.port <= 65535:
         return _fail(f"--port must be 0..65535, got {args.port}")
@@ -162,6 +168,9 @@ def _serve(args: argparse.Namespace) -> int:
         )
     except OSError as exc:
         return _fail(f"cannot listen on {args.host}:{args.port}: {exc.strerror or exc}")
+    if not args.no_warm_up:
+        seconds = warm_up(factory)
+        logging.getLogger("innatecoder.bridge").info("warm-up game: %.1f s", seconds)
     print(
         f"serving {what} on {server.host}:{server.port} for SocketAI (JSON language); "
         "Ctrl-C stops",

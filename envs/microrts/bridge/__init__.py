@@ -13,7 +13,9 @@ the protocol's JSON. ``innatecoder microrts serve`` runs it from the command lin
   :func:`utt_from_json`, :func:`utt_to_json`, :func:`actions_to_json`,
   :func:`actions_from_json`).
 * :mod:`.session`: one connection's exchange without sockets (:class:`BridgeSession`).
-* :mod:`.server`: the threaded TCP server (:class:`BridgeServer`).
+* :mod:`.server`: the threaded TCP server (:class:`BridgeServer`, :func:`warm_up`).
+* :mod:`.client`: the Java side in Python (:class:`SocketAIClient`, :func:`play_through`),
+  for checking and timing a server without Java.
 
 Example:
     >>> from innatecoder.envs.microrts.bots import make_bot
@@ -30,6 +32,7 @@ Example:
     ([], True)
 """
 
+from .client import SocketAIClient, play_through
 from .convert import (
     BridgeFormatError,
     Constants,
@@ -49,7 +52,7 @@ from .protocol import (
     ProtocolError,
     parse_command,
 )
-from .server import DEFAULT_IDLE_TIMEOUT, DEFAULT_MAX_CLIENTS, BridgeServer
+from .server import DEFAULT_IDLE_TIMEOUT, DEFAULT_MAX_CLIENTS, BridgeServer, warm_up
 from .session import BridgeSession, Player, as_player
 
 __all__ = [
@@ -66,12 +69,15 @@ __all__ = [
     "MAX_MESSAGE_BYTES",
     "Player",
     "ProtocolError",
+    "SocketAIClient",
     "actions_from_json",
     "actions_to_json",
     "as_player",
     "parse_command",
+    "play_through",
     "state_from_json",
     "state_to_json",
     "utt_from_json",
     "utt_to_json",
+    "warm_up",
 ]

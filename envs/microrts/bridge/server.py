@@ -22,12 +22,16 @@ import logging
 import socket
 import socketserver
 import threading
+import time
 from collections.abc import Callable
 
+from ..engine import GameState, make_unit_type_table
+from .client import play_through
+from .convert import actions_from_json, state_to_json, utt_to_json
 from .protocol import DEFAULT_HOST, DEFAULT_PORT, MAX_MESSAGE_BYTES
 from .session import LOGGER_NAME, BridgeSession, as_player
 
-__all__ = ["BridgeServer", "DEFAULT_IDLE_TIMEOUT", "DEFAULT_MAX_CLIENTS"]
+__all__ = ["BridgeServer", "DEFAULT_IDLE_TIMEOUT", "DEFAULT_MAX_CLIENTS", "warm_up"]
 
 #: Seconds a client may stay silent before it is dropped (Java asks every cycle).
 DEFAULT_IDLE_TIMEOUT = 300.0
@@ -256,3 +260,32 @@ class BridgeServer:
 
     def __exit__(self, *exc: object) -> None:
         self.shutdown()
+
+
+def warm_up(factory: Callable[[], object], cycles: int = 300) -> float:
+    """Play a short game through a session so first-call costs are paid before a client.
+
+    The first path-finding query of a process compiles the A* kernel (seconds), which
+    a real game would otherwise pay inside its first ``getAction``. The policy plays
+    player 0 against LightRush on basesWorkers8x8 for ``cycles`` cycles.
+
+    Returns:
+        The seconds it took.
+    """
+    from ..bots import make_bot
+    from ..maps import load_map
+
+    start = time.perf_counter()
+    utt = make_unit_type_table(2)
+    session = BridgeSession(factory(), "warm-up", slow_ms=0)
+    session.receive("budget 100 0")
+    session.receive("utt")
+    session.receive(utt_to_json(utt))
+
+    def ask(player: int, state: GameState) -> list:
+        session.receive(f"getAction {player}")
+        return actions_from_json(session.receive(state_to_json(state))[0], state)
+
+    state = GameState.from_map(load_map("basesWorkers8x8"), utt, max_cycles=cycles)
+    play_through(ask, state, make_bot("LightRush"))
+    return time.perf_counter() - start
