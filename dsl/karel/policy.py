@@ -152,6 +152,9 @@ class ProgramPolicy:
         observations to the compiled program directly, without ``act``'s per-step
         checks; search spends most of its time in such short episodes.
         """
+        steps_live = getattr(type(env), "steps_live", None)
+        if steps_live is not None and steps_live():
+            return self._run_live(env, seed, options)
         obs, _ = env.reset(seed=seed, options=options)
         self.reset()
         action = self.act(obs)
@@ -196,6 +199,48 @@ class ProgramPolicy:
                     action = resume()
             except (StopIteration, StopProgram):
                 self._finish()
+        return float(total), steps
+
+    def _run_live(
+        self, env: Any, seed: int | None, options: dict[str, Any] | None
+    ) -> tuple[float, int]:
+        """:meth:`run_episode` on a Karel env's live observation (``step_live``).
+
+        The env changes one observation array in place and returns only reward and
+        ``terminated`` (never truncated), so there is no copy and no info dict per
+        step; the program reads the array before the next step, as it would a copy.
+        """
+        obs = env.reset_live(seed=seed, options=options)
+        self.reset()
+        action = self.act(obs)
+        if action is None:
+            return 0.0, 0
+        step = env.step_live
+        total = 0.0
+        steps = 0
+        rt = self._rt
+        try:
+            if rt is None:  # flat code or generated source
+                send = self._gen.send
+                while True:
+                    reward, terminated = step(action)
+                    total += reward
+                    steps += 1
+                    if terminated:
+                        break
+                    action = send(obs)
+            else:  # closures: the runtime holds the observation already
+                resume = self._gen.__next__
+                while True:
+                    reward, terminated = step(action)
+                    total += reward
+                    steps += 1
+                    if terminated:
+                        break
+                    rt.b = None
+                    action = resume()
+        except (StopIteration, StopProgram):
+            self._finish()
         return float(total), steps
 
     def _finish(self) -> None:

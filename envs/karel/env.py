@@ -126,6 +126,33 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
         any other key is a ``ValueError`` (a misspelt option must not go unnoticed),
         and so is a task seed outside ``0..MAX_TASK_SEED``.
         """
+        self._begin(self._task_seed_for(seed, options))
+        return self.world.state.copy(), self._info()
+
+    def reset_live(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> np.ndarray:
+        """:meth:`reset` for evaluation loops: the same episode, no copy, no info.
+
+        Returns the world's own observation array, which every later step (and the
+        next reset) changes in place; read it before stepping again, or copy it. With
+        :meth:`step_live` this is how a program evaluator plays an episode without
+        paying for an observation copy and an info dict per step.
+        """
+        if (
+            seed is None
+            and type(options) is dict
+            and len(options) == 1
+            and type(task_seed := options.get("task_seed")) is int
+            and 0 <= task_seed <= MAX_TASK_SEED
+        ):  # the evaluators' reset: nothing to check further
+            self._begin(task_seed)
+        else:
+            self._begin(self._task_seed_for(seed, options))
+        return self.world.state
+
+    def _task_seed_for(self, seed: int | None, options: Any) -> int:
+        """Check ``reset``'s arguments, reseed for ``seed``; the episode's task seed."""
         if options is not None and not isinstance(options, Mapping):
             raise TypeError(
                 f"{self.task_name}: reset options must be a dict or None, "
@@ -154,7 +181,10 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
             raise ValueError(f"task seed must be a non-negative int, got {task_seed!r}")
         if task_seed > MAX_TASK_SEED:  # numpy's RandomState takes 32-bit seeds
             raise ValueError(f"task seed must be at most 2**32 - 1, got {task_seed}")
-        task_seed = int(task_seed)
+        return int(task_seed)
+
+    def _begin(self, task_seed: int) -> None:
+        """Start an episode on the (cached) layout of ``task_seed``."""
         layout = self._layouts.get(task_seed)
         if layout is None:
             rng = np.random.RandomState(task_seed)
@@ -168,14 +198,13 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
                 self._layouts.pop(next(iter(self._layouts)))
             self._layouts[task_seed] = layout
         template, self.params, rng_state = layout
-        self.world = template.copy()
-        self.world.crashable = self.crashable
+        world = self.world = template.copy()
+        world.crashable = self.crashable
         # Restored on first use (Snake's first meal): set_state is costly.
         self._pending_rng_state = rng_state
         self.task_seed = task_seed
         self._done = False
-        self.start_episode(self.world)
-        return self.world.state.copy(), self._info()
+        self.start_episode(world)
 
     def step(
         self, action: int | np.integer
@@ -199,6 +228,33 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
         info["crashed"] = world.crashed
         info["task_seed"] = self.task_seed
         return world.state.copy(), reward, terminated, False, info
+
+    def step_live(self, action: int) -> tuple[SupportsFloat, bool]:
+        """:meth:`step` for evaluation loops: only the reward and ``terminated``.
+
+        The observation is the array :meth:`reset_live` returned, changed in place;
+        ``truncated`` is always False and ``info["crashed"]`` is ``world.crashed``.
+        """
+        if self._done or type(action) is not int or not 0 <= action < 5:
+            if self._done:
+                self.step(action)  # raises ResetNeeded
+            action = self._coerce_action(action)
+        world = self.world
+        world.apply(action)
+        reward, terminated = self.reward(world, action)
+        if world.crashed:
+            terminated = True
+        self._done = terminated
+        return reward, terminated
+
+    @classmethod
+    def steps_live(cls) -> bool:
+        """Whether :meth:`reset_live`/:meth:`step_live` play this class's episodes.
+
+        False for a subclass that overrides ``reset`` or ``step`` (its episodes may
+        differ from the live ones); evaluators then use the ordinary API.
+        """
+        return cls.reset is KarelEnv.reset and cls.step is KarelEnv.step
 
     def render(self) -> np.ndarray | str | None:  # type: ignore[override]
         """Draw the world in the mode chosen at construction."""

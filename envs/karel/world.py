@@ -95,6 +95,8 @@ class KarelWorld:
         "state",
         "_walls",
         "_markers",
+        "_cells",
+        "_hw",
     )
 
     def __init__(
@@ -137,6 +139,8 @@ class KarelWorld:
         rows, cols = np.indices(walls.shape)
         self.state[MARKER_CHANNEL + markers.astype(int), rows, cols] = 1
         self.state[self.direction, self.row, self.col] = 1
+        self._hw = self.height * self.width
+        self._cells = _flat_view(self.state)
 
     # ------------------------------------------------------------------ queries
     def is_clear(self, row: int, col: int) -> bool:
@@ -187,40 +191,39 @@ class KarelWorld:
     # ------------------------------------------------------------------ actions
     def apply(self, action: int) -> None:
         """Run one action (see :class:`Action`); crash rules as the reference."""
-        if action == 0:
-            self.move()
-        elif action == 1:
-            self._turn((self.direction - 1) % 4)
-        elif action == 2:
-            self._turn((self.direction + 1) % 4)
-        elif action == 3:
-            self.pick_marker()
-        else:
-            self.put_marker()
+        _ACTIONS[action](self)
 
     def move(self) -> None:
         """Step forward; blocked: crash, or turn around when not crashable."""
         d = self.direction
         r, c = self.row + _DROW[d], self.col + _DCOL[d]
-        if (
-            0 <= r < self.height
-            and 0 <= c < self.width
-            and not self._walls[r * self.width + c]
-        ):
+        w = self.width
+        if 0 <= r < self.height and 0 <= c < w and not self._walls[r * w + c]:
             if self.crashed:
                 return
-            state = self.state
-            state[d, self.row, self.col] = 0
-            state[d, r, c] = 1
+            cells = self._cells
+            base = d * self._hw
+            cells[base + self.row * w + self.col] = 0
+            cells[base + r * w + c] = 1
             self.row, self.col = r, c
         elif self.crashable:
             self.crashed = True
         else:
             self._turn((d + 2) % 4)
 
+    def turn_left(self) -> None:
+        """Turn 90 degrees anticlockwise."""
+        self._turn((self.direction - 1) % 4)
+
+    def turn_right(self) -> None:
+        """Turn 90 degrees clockwise."""
+        self._turn((self.direction + 1) % 4)
+
     def _turn(self, new_direction: int) -> None:
-        self.state[self.direction, self.row, self.col] = 0
-        self.state[new_direction, self.row, self.col] = 1
+        cell = self.row * self.width + self.col
+        cells = self._cells
+        cells[self.direction * self._hw + cell] = 0
+        cells[new_direction * self._hw + cell] = 1
         self.direction = new_direction
 
     def pick_marker(self) -> None:
@@ -250,8 +253,9 @@ class KarelWorld:
             return
         self._markers[i] = count
         self.total_markers += count - old
-        self.state[MARKER_CHANNEL + old, row, col] = 0
-        self.state[MARKER_CHANNEL + count, row, col] = 1
+        cells = self._cells
+        cells[(MARKER_CHANNEL + old) * self._hw + i] = 0
+        cells[(MARKER_CHANNEL + count) * self._hw + i] = 1
 
     def set_wall(self, row: int, col: int, wall: bool) -> None:
         """Add or remove a wall (tasks do this: DoorKey's door, OneStroke's trail)."""
@@ -268,6 +272,15 @@ class KarelWorld:
         self.row, self.col, self.direction = row, col, direction
         self.state[direction, row, col] = 1
 
+    def __getstate__(self) -> dict[str, object]:
+        """Pickle the world without its flat view (rebuilt on load)."""
+        return {k: getattr(self, k) for k in self.__slots__ if k != "_cells"}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        for k, v in state.items():
+            object.__setattr__(self, k, v)
+        self._cells = _flat_view(self.state)
+
     def copy(self) -> KarelWorld:
         """An independent copy (cheaper than rebuilding from arrays)."""
         other = object.__new__(KarelWorld)
@@ -275,7 +288,24 @@ class KarelWorld:
         other.row, other.col, other.direction = self.row, self.col, self.direction
         other.crashable, other.crashed = self.crashable, self.crashed
         other.total_markers = self.total_markers
-        other.state = self.state.copy()
+        state = other.state = self.state.copy()
         other._walls = self._walls.copy()
         other._markers = self._markers.copy()
+        other._hw = self._hw
+        other._cells = _flat_view(state)
         return other
+
+
+def _flat_view(state: np.ndarray) -> memoryview:
+    """A writable flat byte view of ``state``: an item write costs a third of numpy's."""
+    return memoryview(state).cast("B")
+
+
+#: ``apply``'s dispatch, indexed by action code.
+_ACTIONS = (
+    KarelWorld.move,
+    KarelWorld.turn_left,
+    KarelWorld.turn_right,
+    KarelWorld.pick_marker,
+    KarelWorld.put_marker,
+)

@@ -59,15 +59,19 @@ class CollectAllMarkers:
     def start_episode(self, world: KarelWorld) -> None:
         """Remember the marker count to score each pick."""
         self._left = world.total_markers
+        self._initial = self.params["initial_markers"]
 
     def reward(self, world: KarelWorld, action: int) -> tuple[float, bool]:
-        """+1/initial per marker picked, −1 if markers are added."""
+        """+1/initial per marker picked, −1 if markers are added.
+
+        :func:`collection_reward`, inlined: this runs after every action.
+        """
         left = world.total_markers
-        reward, done = collection_reward(
-            self._left, left, self.params["initial_markers"]
-        )
+        previous = self._left
         self._left = left
-        return reward, done
+        if left > previous:
+            return -1.0, True
+        return (previous - left) / self._initial, left == 0
 
     def progress(self) -> dict[str, Any]:
         """Markers still on the floor."""
