@@ -21,8 +21,9 @@ from innatecoder.agents.evaluation import (
     ProgramEvaluator,
     normalise_seeds,
 )
-from innatecoder.agents.program_search import KarelLanguage, SearchPolicy, make_rngs
+from innatecoder.agents.program_search import SearchPolicy, make_rngs
 from innatecoder.agents.types import Budget, BudgetLike, RunInfo
+from innatecoder.dsl.karel.search import KarelLanguage
 
 __all__ = ["CEM", "CEBS", "CEM_SETTINGS", "CEMSettings", "LatentCEM"]
 
@@ -154,7 +155,7 @@ class LatentCEM:
         self.seeds = normalise_seeds(seeds)
         self.make_kwargs = dict(make_kwargs or {})
         self.target_return = target_return
-        self.language = KarelLanguage()
+        self.language = KarelLanguage(seeds=self.seeds, make_kwargs=self.make_kwargs)
         self._vae: Any = None
 
     def settings_for(self, env_or_id: EnvOrId) -> CEMSettings:
@@ -207,12 +208,7 @@ class LatentCEM:
         info = RunInfo(self.name, env_id_of(env_or_id), int(seed), b)
         monitor = RunMonitor(b, callback, info, self.target_return)
         evaluator = ProgramEvaluator(
-            env_or_id,
-            monitor,
-            self.language.policy,
-            self.language.key,
-            self.seeds,
-            self.make_kwargs,
+            self.language.scorer(env_or_id), monitor, self.language.key
         )
         n_elite = max(1, int(settings.population * settings.elite_rate))
         dim = vae.config.latent

@@ -2,10 +2,12 @@
 
 An *evaluation* is the mean return of one policy over a fixed list of initial states
 (Karel: reset seeds 0..15, the reference's 16 task instances). ``ProgramEvaluator`` adds
-the search agents' bookkeeping: one env per run, a cache so a program text is evaluated
-once per run, and the budget and callback through a ``RunMonitor``. Episodes are
-played by the DSL's :func:`~innatecoder.dsl.karel.evaluation.score`, the one loop
-that every evaluation path shares (programs through ``ProgramPolicy.run_episode``).
+the search agents' bookkeeping to a language's scorer (``SearchLanguage.scorer``, for
+Karel the DSL's :class:`~innatecoder.dsl.karel.evaluation.Evaluator`): a cache so a
+program text is evaluated once per run, and the budget and callback through a
+``RunMonitor``. Episodes are played by the DSL's
+:func:`~innatecoder.dsl.karel.evaluation.score`, the one loop that every evaluation
+path shares (programs through ``ProgramPolicy.run_episode``).
 """
 
 from __future__ import annotations
@@ -17,11 +19,9 @@ import gymnasium as gym
 
 from innatecoder.agents.base import EnvOrId, Policy, env_id_of
 from innatecoder.agents.callbacks import RunMonitor
-from innatecoder.dsl.karel.evaluation import (
-    EvaluationResult,
-    score,
-    skip_inert_wrappers,
-)
+from innatecoder.dsl.karel.evaluation import EvaluationResult, score
+from innatecoder.dsl.karel.search import DEFAULT_SEEDS, normalise_seeds
+from innatecoder.dsl.search import Scorer
 
 __all__ = [
     "DEFAULT_SEEDS",
@@ -29,10 +29,8 @@ __all__ = [
     "ProgramEvaluator",
     "evaluate_policy",
     "make_env",
+    "normalise_seeds",
 ]
-
-#: The reference's fixed initial states: task seeds 0..15.
-DEFAULT_SEEDS: tuple[int, ...] = tuple(range(16))
 
 #: Step cap per episode for policies that never end on their own (programs stop
 #: themselves after 10,000 calls, as the reference).
@@ -58,17 +56,6 @@ def make_env(
         raise ValueError(f"cannot make env {env_id!r}: {exc}") from exc
 
 
-def normalise_seeds(seeds: Iterable[int]) -> tuple[int, ...]:
-    """Check a list of initial-state seeds and return it as a tuple."""
-    out = tuple(seeds)
-    if not out:
-        raise ValueError("seeds must name at least one initial state")
-    for s in out:
-        if isinstance(s, bool) or not isinstance(s, int) or s < 0:
-            raise ValueError(f"seeds must be non-negative ints, got {s!r}")
-    return out
-
-
 def evaluate_policy(
     policy: Policy,
     env_or_id: EnvOrId,
@@ -88,52 +75,50 @@ def evaluate_policy(
 class ProgramEvaluator:
     """Evaluate candidate programs for a search run, each distinct text once.
 
+    Domain-neutral: the language's scorer plays the program (Karel: episodes from
+    fixed initial states; MicroRTS: games against opponents); this adds the cache
+    and the run's bookkeeping.
+
     Args:
-        env_or_id: The env (or id) to roll out in; one instance serves the whole run.
+        scorer: Scores one program (``SearchLanguage.scorer(task)``).
         monitor: Counts evaluations, episodes and steps, and reports them.
-        policy_factory: Builds a fresh ``Policy`` from a program.
         key: Canonical text of a program (the cache key, also what the curve records).
-        seeds: Initial states of an evaluation.
-        make_kwargs: Passed to ``gymnasium.make`` with an id.
     """
 
     def __init__(
         self,
-        env_or_id: EnvOrId,
+        scorer: Scorer,
         monitor: RunMonitor,
-        policy_factory: Callable[[Any], Policy],
         key: Callable[[Any], Hashable],
-        seeds: Iterable[int] = DEFAULT_SEEDS,
-        make_kwargs: Mapping[str, Any] | None = None,
     ) -> None:
-        self.env = make_env(env_or_id, make_kwargs)
-        self._rollout_env = skip_inert_wrappers(self.env, DEFAULT_MAX_EPISODE_STEPS)
+        if not callable(scorer) or not callable(key):
+            raise TypeError(
+                f"scorer and key must be callables, got {scorer!r} and {key!r}"
+            )
+        self.scorer = scorer
         self.monitor = monitor
-        self.policy_factory = policy_factory
         self.key = key
-        self.seeds = normalise_seeds(seeds)
         self.cache: dict[Hashable, float] = {}
         self.cache_hits = 0
 
     def evaluate(self, program: Any) -> float:
-        """Mean return of ``program``; counted and reported only the first time."""
+        """Score of ``program``; counted and reported only the first time."""
         key = self.key(program)
         cached = self.cache.get(key)
         if cached is not None:
             self.cache_hits += 1
             return cached
-        policy = self.policy_factory(program)
-        result = score(policy, self._rollout_env, self.seeds, DEFAULT_MAX_EPISODE_STEPS)
-        mean = result.mean_return
-        self.cache[key] = mean
+        result = self.scorer(program)
+        value = result.value
+        self.cache[key] = value
         self.monitor.report(
-            mean,
+            value,
             result.episodes,
             result.steps,
             program=str(key),
             program_object=program,
         )
-        return mean
+        return value
 
     @property
     def done(self) -> bool:

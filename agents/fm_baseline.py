@@ -9,14 +9,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from innatecoder.agents.base import EnvOrId
 from innatecoder.agents.innatecoder import (
+    check_corpus_name,
     check_model_programs,
-    corpus_task,
     load_model_programs,
 )
 from innatecoder.agents.program_search import ProgramSearchAgent, RunContext
 from innatecoder.agents.types import OptionSetReport
+from innatecoder.dsl.karel.search import HAND_CORPUS
 
 __all__ = ["FoundationModelBaseline"]
 
@@ -35,8 +35,10 @@ class FoundationModelBaseline(ProgramSearchAgent):
     Args:
         programs: The model's answers (raw text, either syntax). ``None``: the bundled
             corpus for the env's task.
+        corpus: Which bundled corpus, with ``programs=None`` (``"hand"`` or a corpus
+            folder's name, as InnateCoder's).
         corpus_variant: ``"more"`` or ``"less"`` information prompt, with ``programs=None``.
-        **kwargs: ``seeds``, ``make_kwargs``, ``target_return`` (see
+        **kwargs: ``language``, ``seeds``, ``make_kwargs``, ``target_return`` (see
             ``ProgramSearchAgent``).
     """
 
@@ -46,24 +48,24 @@ class FoundationModelBaseline(ProgramSearchAgent):
         self,
         programs: Sequence[str] | None = None,
         *,
+        corpus: str = HAND_CORPUS,
         corpus_variant: str = "more",
         **kwargs: Any,
     ) -> None:
         super().__init__(**kwargs)
         self.programs = check_model_programs(programs, corpus_variant)
+        self.corpus = check_corpus_name(self.language, corpus)
         self.corpus_variant = corpus_variant
         self.option_report: OptionSetReport | None = None
         self._candidates: list[Any] = []
 
-    def _prepare(self, env_or_id: EnvOrId, rng: Any, gen: Any) -> None:
+    def _prepare(self, env_or_id: Any, rng: Any, gen: Any) -> None:
         if self.programs is not None:
             texts, source = self.programs, "given"
         else:
-            from innatecoder.agents.foundation import load_corpus
-
-            task = corpus_task(env_or_id)
-            texts = load_corpus(task, self.corpus_variant)
-            source = f"corpus:{task}/{self.corpus_variant}"
+            texts, source = self.language.model_answers(
+                env_or_id, self.corpus, self.corpus_variant
+            )
         programs, report = load_model_programs(self.language, texts, source)
         if (
             not programs

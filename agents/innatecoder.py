@@ -16,38 +16,30 @@ from typing import Any
 
 import numpy as np
 
-from innatecoder.agents.base import EnvOrId, karel_task_of
 from innatecoder.agents.program_search import HillClimbingAgent, OptionPool
 from innatecoder.agents.types import OptionSetReport
+from innatecoder.dsl.karel.search import (
+    HAND_CORPUS,
+    KarelLanguage,
+    check_corpus,
+    corpus_task,
+)
+from innatecoder.dsl.search import SearchLanguage
 
 __all__ = [
     "InnateCoder",
     "LISSOnline",
     "LISSRandom",
     "MixedNeighbourhoodAgent",
+    "check_corpus_name",
     "check_model_programs",
     "corpus_task",
     "load_model_programs",
 ]
 
 
-def corpus_task(env_or_id: EnvOrId) -> str:
-    """The corpus task of a Karel env (dense StairClimber/Maze use the Sparse prompts)."""
-    from innatecoder.agents.foundation import TASKS
-
-    task = karel_task_of(env_or_id)
-    if task in TASKS:
-        return task
-    if f"{task}Sparse" in TASKS:
-        return f"{task}Sparse"
-    raise ValueError(
-        f"no bundled corpus for Karel task {task!r} (corpus tasks: {', '.join(TASKS)}); "
-        "pass programs= (or --options-file)"
-    )
-
-
 def load_model_programs(
-    language: Any, texts: Sequence[str], source: str
+    language: SearchLanguage, texts: Sequence[str], source: str
 ) -> tuple[list[Any], OptionSetReport]:
     """Parse model answers; rejects are counted with their reasons, never fatal.
 
@@ -90,6 +82,15 @@ def check_model_programs(
     ):
         raise TypeError(f"programs must be a list of program texts, got {programs!r}")
     return None if programs is None else list(programs)
+
+
+def check_corpus_name(language: SearchLanguage, corpus: str) -> str:
+    """Validate a ``corpus=`` setting now (Karel: it must name a bundled corpus)."""
+    if isinstance(language, KarelLanguage):
+        return check_corpus(corpus)
+    if not isinstance(corpus, str) or not corpus:
+        raise TypeError(f"corpus must be a corpus name (a string), got {corpus!r}")
+    return corpus
 
 
 class MixedNeighbourhoodAgent(HillClimbingAgent):
@@ -155,9 +156,10 @@ class MixedNeighbourhoodAgent(HillClimbingAgent):
             return programs
         from innatecoder.dsl.signatures import dedupe_by_behaviour
 
-        states = self.language.behaviour_states(rng, self.filter_states)
+        language = self.language
+        states = language.behaviour_states(rng, self.filter_states, programs)
         return dedupe_by_behaviour(
-            programs, states, self.language.tracer(), "every_state"
+            programs, states, language.tracer(), language.filter_mode
         )
 
     def _build_options(
@@ -197,11 +199,14 @@ class InnateCoder(MixedNeighbourhoodAgent):
 
     Args:
         programs: The model's answers (raw text, either syntax). ``None``: the bundled
-            corpus for the env's task (``innatecoder.agents.foundation.load_corpus``).
+            corpus for the task (``SearchLanguage.model_answers``).
+        corpus: Which bundled corpus, with ``programs=None``: ``"hand"`` (the
+            hand-written answers) or the name of a corpus folder
+            (``agents/foundation/corpus/<name>/``, e.g. a recorded model's answers).
         corpus_variant: ``"more"`` or ``"less"`` information prompt, with ``programs=None``.
         **kwargs: ``epsilon`` (0.4), ``grow_options`` (off), ``behaviour_filter``,
             ``filter_states``, ``k`` (250), ``best_of_k`` and the ``ProgramSearchAgent``
-            arguments.
+            arguments (``language`` among them).
     """
 
     name = "InnateCoder"
@@ -210,25 +215,22 @@ class InnateCoder(MixedNeighbourhoodAgent):
         self,
         programs: Sequence[str] | None = None,
         *,
+        corpus: str = HAND_CORPUS,
         corpus_variant: str = "more",
         **kwargs: Any,
     ) -> None:
         super().__init__(**kwargs)
         self.programs = check_model_programs(programs, corpus_variant)
+        self.corpus = check_corpus_name(self.language, corpus)
         self.corpus_variant = corpus_variant
 
-    def _texts(self, env_or_id: EnvOrId) -> tuple[list[str], str]:
+    def _texts(self, env_or_id: Any) -> tuple[list[str], str]:
         if self.programs is not None:
             return self.programs, "given"
-        from innatecoder.agents.foundation import load_corpus
-
-        task = corpus_task(env_or_id)
-        return load_corpus(
-            task, self.corpus_variant
-        ), f"corpus:{task}/{self.corpus_variant}"
+        return self.language.model_answers(env_or_id, self.corpus, self.corpus_variant)
 
     def _prepare(
-        self, env_or_id: EnvOrId, rng: random.Random, gen: np.random.Generator
+        self, env_or_id: Any, rng: random.Random, gen: np.random.Generator
     ) -> None:
         texts, source = self._texts(env_or_id)
         programs, report = load_model_programs(self.language, texts, source)
@@ -251,7 +253,7 @@ class LISSOnline(MixedNeighbourhoodAgent):
     name = "LISS-o"
 
     def _prepare(
-        self, env_or_id: EnvOrId, rng: random.Random, gen: np.random.Generator
+        self, env_or_id: Any, rng: random.Random, gen: np.random.Generator
     ) -> None:
         self.pool = OptionPool(self.language, self.option_weighting)
         self.option_report = OptionSetReport("online", 0, 0, 0, (), 0, 0, 0)
@@ -284,7 +286,9 @@ class LISSRandom(MixedNeighbourhoodAgent):
     Args:
         n_programs: How many programs to sample (``None``: as many as the corpus gives
             InnateCoder for this task).
-        corpus_variant: Corpus whose size sets ``n_programs`` when it is ``None``.
+        corpus: Bundled corpus whose size sets ``n_programs`` when it is ``None``
+            (``"hand"`` or a corpus folder's name, as InnateCoder's).
+        corpus_variant: Its prompt variant (``"more"`` or ``"less"``).
         **kwargs: As ``MixedNeighbourhoodAgent``.
     """
 
@@ -294,6 +298,7 @@ class LISSRandom(MixedNeighbourhoodAgent):
         self,
         *,
         n_programs: int | None = None,
+        corpus: str = HAND_CORPUS,
         corpus_variant: str = "more",
         **kwargs: Any,
     ) -> None:
@@ -311,19 +316,20 @@ class LISSRandom(MixedNeighbourhoodAgent):
                 f"corpus_variant must be 'more' or 'less', got {corpus_variant!r}"
             )
         self.n_programs = n_programs
+        self.corpus = check_corpus_name(self.language, corpus)
         self.corpus_variant = corpus_variant
 
-    def _count(self, env_or_id: EnvOrId) -> int:
+    def _count(self, env_or_id: Any) -> int:
         if self.n_programs is not None:
             return self.n_programs
-        from innatecoder.agents.foundation import load_corpus
-
-        texts = load_corpus(corpus_task(env_or_id), self.corpus_variant)
+        texts, _ = self.language.model_answers(
+            env_or_id, self.corpus, self.corpus_variant
+        )
         programs, _ = self.language.load(texts)
         return max(1, len(programs))
 
     def _prepare(
-        self, env_or_id: EnvOrId, rng: random.Random, gen: np.random.Generator
+        self, env_or_id: Any, rng: random.Random, gen: np.random.Generator
     ) -> None:
         n = self._count(env_or_id)
         programs = [self.language.sample_capped(rng) for _ in range(n)]

@@ -1,7 +1,9 @@
 """What the program-search agents share.
 
-The Karel language binding, the hill-climbing loop, the option pool of the mixed
-neighbourhood, and the learned policy.
+The hill-climbing loop, the option pool of the mixed neighbourhood, and the learned
+policy, all written against the :class:`~innatecoder.dsl.search.SearchLanguage`
+protocol: the language (Karel's :class:`~innatecoder.dsl.karel.search.KarelLanguage`
+by default) is an argument of every agent.
 
 SHC, InnateCoder, LISS-o and LISS-r are one stochastic hill climber with different
 neighbourhoods; FM only evaluates. Each lives in its own module and builds on this one.
@@ -10,25 +12,23 @@ neighbourhoods; FM only evaluates. Each lives in its own module and builds on th
 from __future__ import annotations
 
 import random
-import re
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Hashable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from innatecoder.agents.base import EnvOrId, env_id_of
+from innatecoder.agents.base import env_id_of
 from innatecoder.agents.callbacks import CallbackLike, RunMonitor
-from innatecoder.agents.evaluation import (
-    DEFAULT_SEEDS,
-    ProgramEvaluator,
-    normalise_seeds,
-)
+from innatecoder.agents.evaluation import ProgramEvaluator
 from innatecoder.agents.types import Budget, BudgetLike, LearningCurvePoint, RunInfo
+from innatecoder.dsl.errors import MutationError
+from innatecoder.dsl.karel.sampling import MAX_DEPTH, MAX_SEQUENCE, MAX_TOKENS
+from innatecoder.dsl.karel.search import DEFAULT_SEEDS, KarelLanguage
+from innatecoder.dsl.search import SearchLanguage
 
 __all__ = [
     "HillClimbingAgent",
-    "KarelLanguage",
     "OptionPool",
     "ProgramSearchAgent",
     "SearchPolicy",
@@ -53,105 +53,6 @@ def make_rngs(seed: int) -> tuple[np.random.Generator, random.Random]:
     return gen, random.Random(int(gen.integers(0, 2**63 - 1)))
 
 
-class KarelLanguage:
-    """The Karel DSL as the search agents use it (grammar, parsing, policies, limits).
-
-    Args:
-        max_depth: Depth cap of neighbours (reference 4).
-        max_sequence: Longest statement chain of neighbours (reference 6).
-        max_tokens: Token cap of neighbours (reference 45).
-        restart_max_tokens: Token cap of initial and restart programs (reference: none).
-    """
-
-    def __init__(
-        self,
-        max_depth: int = 4,
-        max_sequence: int = 6,
-        max_tokens: int | None = 45,
-        restart_max_tokens: int | None = None,
-    ) -> None:
-        from innatecoder.dsl import karel
-        from innatecoder.dsl.mutation import Limits
-
-        self.module = karel
-        self.grammar = karel.KAREL_GRAMMAR
-        self.limits = Limits(max_depth, max_sequence, max_tokens)
-        self.max_depth = max_depth
-        self.max_sequence = max_sequence
-        self.restart_max_tokens = restart_max_tokens
-
-    def sample(self, rng: random.Random) -> Any:
-        """A random program, as the reference's initial and restart samples."""
-        from innatecoder.dsl.sampling import sample_program
-
-        return sample_program(
-            self.grammar,
-            rng,
-            self.max_depth,
-            self.max_sequence,
-            self.restart_max_tokens,
-        )
-
-    def sample_capped(self, rng: random.Random) -> Any:
-        """A random program within the neighbour limits (LISS-r's option sources)."""
-        from innatecoder.dsl.sampling import sample_program
-
-        return sample_program(
-            self.grammar, rng, self.max_depth, self.max_sequence, self.limits.max_tokens
-        )
-
-    def mutate(self, program: Any, rng: random.Random) -> Any:
-        """The reference syntax mutation."""
-        from innatecoder.dsl.mutation import mutate
-
-        return mutate(program, rng, self.grammar, self.limits)
-
-    def key(self, program: Any) -> str:
-        """Canonical text of a program (cache key and what curves record)."""
-        return program.canonical()
-
-    def policy(self, program: Any) -> Any:
-        """A fresh env policy running ``program``."""
-        return self.module.ProgramPolicy(program)
-
-    def load(self, texts: Sequence[str]) -> tuple[list[Any], list[str]]:
-        """Parse model answers: the good programs, and one short reason per reject."""
-        result = self.module.load_programs(list(texts))
-        return list(result.programs), [_short_reason(r) for r in result.reasons]
-
-    def behaviour_states(self, rng: random.Random, n: int) -> list[Any]:
-        """The filter's probe states (the reference's random generator)."""
-        return self.module.random_states(rng, n)
-
-    def trace(self, program: Any, state: Any) -> tuple[int, ...]:
-        """The actions ``program`` emits on a probe state (the filter's signature)."""
-        return self.module.behaviour_trace(program, state)
-
-    def tracer(self) -> Callable[[Any, Any], tuple[int, ...]]:
-        """``trace`` with one compiled probe policy per program, reused across states."""
-        karel = self.module
-        policies: dict[Any, Any] = {}
-
-        def run(program: Any, state: Any) -> tuple[int, ...]:
-            policy = policies.get(program)
-            if policy is None:
-                policy = policies[program] = karel.ProgramPolicy(
-                    program, karel.PROBE_MAX_CALLS, backend="closure"
-                )
-            return karel.behaviour_trace(policy, state)
-
-        return run
-
-
-_POSITION = re.compile(r"^(?:entry \d+: )?line \d+, column \d+ \(at .*?\): ", re.S)
-_GOT = re.compile(r",? got .*$", re.S)
-
-
-def _short_reason(reason: str) -> str:
-    """A parse error without its position and offending text, for counting."""
-    return _GOT.sub("", _POSITION.sub("", reason)).strip() or reason
-
-
 class SearchPolicy:
     """The policy a search agent returns: its best program, run through the env API.
 
@@ -163,7 +64,7 @@ class SearchPolicy:
     """
 
     def __init__(
-        self, language: KarelLanguage, program: Any, final: LearningCurvePoint
+        self, language: SearchLanguage, program: Any, final: LearningCurvePoint
     ) -> None:
         self.program = program
         self.text = None if program is None else language.key(program)
@@ -189,7 +90,8 @@ class SearchPolicy:
 class OptionPool:
     """Typed sub-programs a semantic mutation can put in place of a node.
 
-    Options are grouped by the slot they may fill; lists are rebuilt lazily when the pool
+    Options are grouped by their type (the language's ``subprograms``); the options
+    that fit a slot (``slot_options``) are cached and rebuilt lazily when the pool
     grows. ``add`` takes every sub-program of each given program (the root excluded),
     InnateCoder's option set.
 
@@ -202,14 +104,14 @@ class OptionPool:
 
     WEIGHTINGS = ("distinct", "occurrences")
 
-    def __init__(self, language: KarelLanguage, weighting: str = "distinct") -> None:
+    def __init__(self, language: SearchLanguage, weighting: str = "distinct") -> None:
         if weighting not in self.WEIGHTINGS:
             raise ValueError(
                 f"option weighting must be one of {self.WEIGHTINGS}, got {weighting!r}"
             )
         self.language = language
         self.weighting = weighting
-        self.groups: dict[str, list[Any]] = {}
+        self.groups: dict[Hashable, list[Any]] = {}
         self._seen: set[Any] = set()
         self._size = 0
         self._by_slot: dict[Any, list[Any]] = {}
@@ -226,37 +128,24 @@ class OptionPool:
     def add(self, programs: Iterable[Any]) -> int:
         """Add the sub-programs of ``programs``; return how many options were added."""
         added = 0
-        if self.weighting == "occurrences":
-            for program in programs:
-                for path, node in program.iter_nodes():
-                    if path:
-                        self.groups.setdefault(node.type, []).append(node)
-                        self._seen.add(node)
-                        added += 1
-        else:
-            from innatecoder.dsl.subprograms import extract_subprograms
-
-            for symbol, nodes in extract_subprograms(programs).items():
-                group = self.groups.setdefault(symbol, [])
-                for node in nodes:
-                    if node not in self._seen:
-                        self._seen.add(node)
-                        group.append(node)
-                        added += 1
+        every = self.weighting == "occurrences"
+        groups, seen = self.groups, self._seen
+        for program in programs:
+            for kind, node in self.language.subprograms(program):
+                if every or node not in seen:
+                    seen.add(node)
+                    groups.setdefault(kind, []).append(node)
+                    added += 1
         if added:
             self._size += added
             self._by_slot.clear()
         return added
 
     def for_slot(self, slot: Any) -> list[Any]:
-        """Options that may fill ``slot`` (type and exclusions checked)."""
+        """Options that may fill ``slot`` (the language checks type and exclusions)."""
         got = self._by_slot.get(slot)
         if got is None:
-            from innatecoder.dsl.subprograms import options_for_slot
-
-            got = self._by_slot[slot] = options_for_slot(
-                self.groups, self.language.grammar, slot
-            )
+            got = self._by_slot[slot] = self.language.slot_options(self.groups, slot)
         return got
 
     def mutate(
@@ -265,20 +154,26 @@ class OptionPool:
         """Replace a random node with a random option of its type; ``None`` if none fits."""
         if not self._seen:
             return None
-        from innatecoder.dsl.errors import MutationError
-        from innatecoder.dsl.mutation import mutate_with
 
-        def propose(tree: Any, path: tuple[int, ...], r: random.Random) -> Any | None:
-            options = self.for_slot(tree.slot_at(path))
+        def propose(slot: Any, current: Any, r: random.Random) -> Any | None:
+            options = self.for_slot(slot)
             if not options:
                 return None
             choice = options[int(r.random() * len(options))]
-            return None if choice == tree.at(path) else choice
+            return None if choice == current else choice
 
         try:
-            return mutate_with(program, rng, propose, self.language.limits, max_tries)
+            return self.language.replace_node(program, rng, propose, max_tries)
         except (MutationError, ValueError):
             return None
+
+
+def _task_name(task: Any) -> str:
+    """The run record's env id: a gymnasium id, or the text of another task."""
+    try:
+        return env_id_of(task)
+    except TypeError:
+        return str(task)
 
 
 @dataclass(frozen=True)
@@ -293,6 +188,9 @@ class ProgramSearchAgent:
     """Shared constructor and ``learn`` skeleton of the program-search agents.
 
     Args:
+        language: The DSL searched (a ``SearchLanguage``); ``None``: Karel, built from
+            the Karel arguments below. A given language carries its own limits and
+            evaluation settings, so those arguments must then keep their defaults.
         seeds: Initial states of an evaluation (reference: task seeds 0..15).
         make_kwargs: Passed to ``gymnasium.make`` (e.g. ``{"crashable": False}``).
         target_return: Stop once the best return reaches this (reference 1.0; ``None``:
@@ -309,28 +207,62 @@ class ProgramSearchAgent:
     def __init__(
         self,
         *,
+        language: SearchLanguage | None = None,
         seeds: Iterable[int] = DEFAULT_SEEDS,
         make_kwargs: Mapping[str, Any] | None = None,
         target_return: float | None = 1.0,
-        max_depth: int = 4,
-        max_sequence: int = 6,
-        max_tokens: int | None = 45,
+        max_depth: int = MAX_DEPTH,
+        max_sequence: int = MAX_SEQUENCE,
+        max_tokens: int | None = MAX_TOKENS,
         restart_max_tokens: int | None = None,
     ) -> None:
-        self.seeds = normalise_seeds(seeds)
-        self.make_kwargs = dict(make_kwargs or {})
-        if target_return is not None and not isinstance(target_return, int | float):
+        if target_return is not None and (
+            isinstance(target_return, bool)
+            or not isinstance(target_return, int | float)
+        ):
             raise TypeError(
                 f"target_return must be a number or None, got {target_return!r}"
             )
         self.target_return = target_return
-        self.language = KarelLanguage(
-            max_depth, max_sequence, max_tokens, restart_max_tokens
-        )
+        if language is None:
+            language = KarelLanguage(
+                max_depth,
+                max_sequence,
+                max_tokens,
+                restart_max_tokens,
+                seeds=seeds,
+                make_kwargs=make_kwargs,
+            )
+        else:
+            if not isinstance(language, SearchLanguage):
+                raise TypeError(
+                    "language must implement innatecoder.dsl.search.SearchLanguage, "
+                    f"got {language!r}"
+                )
+            karel_args = {
+                "seeds": (tuple(seeds), DEFAULT_SEEDS),
+                "make_kwargs": (make_kwargs or None, None),
+                "max_depth": (max_depth, MAX_DEPTH),
+                "max_sequence": (max_sequence, MAX_SEQUENCE),
+                "max_tokens": (max_tokens, MAX_TOKENS),
+                "restart_max_tokens": (restart_max_tokens, None),
+            }
+            given = [
+                k for k, (value, default) in karel_args.items() if value != default
+            ]
+            if given:
+                raise ValueError(
+                    f"{', '.join(given)} set the default Karel language; with "
+                    f"language= given, set them on the language ({language!r}) instead"
+                )
+        self.language = language
+        #: The Karel evaluation settings (``None`` for another language).
+        self.seeds: tuple[int, ...] | None = getattr(language, "seeds", None)
+        self.make_kwargs: dict[str, Any] = dict(getattr(language, "make_kwargs", {}))
 
     def learn(
         self,
-        env_or_id: EnvOrId,
+        env_or_id: Any,
         budget: BudgetLike,
         seed: int = 0,
         callback: CallbackLike = None,
@@ -338,22 +270,18 @@ class ProgramSearchAgent:
         """Search within ``budget`` and return the best program as a policy.
 
         Args:
-            env_or_id: A Karel env or id (``"Karel-Seeder-v0"``).
+            env_or_id: What the language scores programs on: for Karel an env or id
+                (``"Karel-Seeder-v0"``).
             budget: Program evaluations by default (see ``Budget.coerce``).
             seed: Seeds every random choice: the same seed gives the same curve.
             callback: Receives ``on_start``/``on_evaluation``/``on_end`` records.
         """
         b = Budget.coerce(budget)
         gen, rng = make_rngs(seed)
-        info = RunInfo(self.name, env_id_of(env_or_id), int(seed), b)
+        info = RunInfo(self.name, _task_name(env_or_id), int(seed), b)
         monitor = RunMonitor(b, callback, info, self.target_return)
         evaluator = ProgramEvaluator(
-            env_or_id,
-            monitor,
-            self.language.policy,
-            self.language.key,
-            self.seeds,
-            self.make_kwargs,
+            self.language.scorer(env_or_id), monitor, self.language.key
         )
         self._prepare(env_or_id, rng, gen)
         monitor.start()
@@ -362,7 +290,7 @@ class ProgramSearchAgent:
         return SearchPolicy(self.language, monitor.best_object, final)
 
     def _prepare(
-        self, env_or_id: EnvOrId, rng: random.Random, gen: np.random.Generator
+        self, env_or_id: Any, rng: random.Random, gen: np.random.Generator
     ) -> None:
         """Build what the search needs before the clock starts (options, programs)."""
 

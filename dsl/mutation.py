@@ -1,10 +1,12 @@
-"""The reference syntax mutation (prog_policies' ``StochasticHillClimbing2``).
+"""The reference syntax mutation (prog_policies' ``StochasticHillClimbing2``), on any grammar.
 
 Pick a node uniformly among all nodes but the root, replace it with a fresh node drawn
-from its slot's distribution (children regrown with ``max_depth=2, max_sequence=4``
-from depth 1), and keep the result only if the whole program stays within depth 4,
-longest sequence 6 and 45 tokens; otherwise start over from the original program.
+from its slot's distribution (children regrown under the ``regrow_depth`` and
+``regrow_sequence`` caps from depth 1), and keep the result only if the whole program
+stays within the :class:`Limits`; otherwise start over from the original program.
 Trees are immutable, so a try costs one regrown sub-tree plus the rebuilt root path.
+The numbers are each language's (Karel's: regrow depth 2 and sequence 4, limits depth
+4, sequence 6 and 45 tokens, in :mod:`innatecoder.dsl.karel.sampling`).
 """
 
 from __future__ import annotations
@@ -31,9 +33,7 @@ class Limits:
 
     __slots__ = ("max_depth", "max_sequence", "max_tokens")
 
-    def __init__(
-        self, max_depth: int = 4, max_sequence: int = 6, max_tokens: int | None = 45
-    ):
+    def __init__(self, max_depth: int, max_sequence: int, max_tokens: int | None):
         for name, cap in (("max_depth", max_depth), ("max_sequence", max_sequence)):
             if not isinstance(cap, int) or cap < 1:
                 raise ValueError(f"{name} must be a positive int, got {cap!r}")
@@ -54,9 +54,8 @@ class Limits:
         )
 
 
-def within_limits(tree: Node, limits: Limits | None = None) -> bool:
-    """Whether ``tree`` passes the reference's acceptance test."""
-    limits = limits or Limits()
+def within_limits(tree: Node, limits: Limits) -> bool:
+    """Whether ``tree`` passes the reference's acceptance test under ``limits``."""
     return (
         tree.depth <= limits.max_depth
         and tree.max_sequence <= limits.max_sequence
@@ -68,7 +67,7 @@ def mutate_with(
     tree: Node,
     rng: RNGLike | int,
     propose: Callable[[Node, tuple[int, ...], RNGLike], Node | None],
-    limits: Limits | None = None,
+    limits: Limits,
     max_tries: int = 100_000,
 ) -> Node:
     """Replace one uniformly chosen non-root node with ``propose``'s sub-tree.
@@ -83,7 +82,6 @@ def mutate_with(
         MutationError: nothing acceptable in ``max_tries`` tries.
     """
     rng = as_rng(rng)
-    limits = limits or Limits()
     n = tree.n_nodes
     if n < 2:
         raise ValueError(f"cannot mutate a tree with no child nodes: {tree!r}")
@@ -114,10 +112,11 @@ def mutate_with(
 def mutate(
     tree: Node,
     rng: RNGLike | int,
+    limits: Limits,
+    *,
+    regrow_depth: int,
+    regrow_sequence: int,
     grammar: Grammar | None = None,
-    limits: Limits | None = None,
-    regrow_depth: int = 2,
-    regrow_sequence: int = 4,
     max_tries: int = 100_000,
 ) -> Node:
     """The reference syntax mutation of ``tree`` (a new tree; ``tree`` is unchanged).
@@ -125,10 +124,10 @@ def mutate(
     Args:
         tree: the program to mutate.
         rng: ``random.Random``, numpy ``Generator`` or int seed.
+        limits: acceptance limits of the whole mutated program.
+        regrow_depth: depth cap for the regrown sub-tree (Karel's reference: 2).
+        regrow_sequence: sequence cap for the regrown sub-tree (Karel's reference: 4).
         grammar: defaults to the grammar of the tree's productions.
-        limits: acceptance limits (default depth 4, sequence 6, 45 tokens).
-        regrow_depth: depth cap for the regrown sub-tree (reference: 2).
-        regrow_sequence: sequence cap for the regrown sub-tree (reference: 4).
         max_tries: give up after this many rejected tries.
     """
     grammar = grammar or tree.production.grammar

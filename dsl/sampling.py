@@ -1,4 +1,4 @@
-"""Random trees from a probabilistic grammar, with the reference's size limits.
+"""Random trees from a probabilistic grammar, under size limits the caller gives.
 
 ``grow`` follows prog_policies' ``fill_children_of_node``: children are drawn from the
 slot's distribution, renormalised after removing depth-adding productions once the
@@ -21,10 +21,10 @@ def grow(
     grammar: Grammar,
     production: Production,
     rng: RNGLike,
-    current_depth: int = 1,
-    current_sequence: int = 0,
-    max_depth: int = 4,
-    max_sequence: int = 6,
+    current_depth: int,
+    current_sequence: int,
+    max_depth: int,
+    max_sequence: int,
 ) -> Node:
     """Build a node of ``production`` and fill its slots at random.
 
@@ -71,14 +71,14 @@ def sample_tree(
     grammar: Grammar,
     slot: Slot | str,
     rng: RNGLike | int,
-    max_depth: int = 2,
-    max_sequence: int = 4,
+    max_depth: int,
+    max_sequence: int,
 ) -> Node:
     """A random sub-tree for ``slot``, grown the way the reference grows a mutation.
 
     The production is drawn from the slot's full distribution; its children are grown
-    from ``current_depth=1, current_sequence=0`` with the given caps (the reference SHC
-    regrows with ``max_depth=2, max_sequence=4``).
+    from ``current_depth=1, current_sequence=0`` with the given caps (Karel's reference
+    SHC regrows with ``max_depth=2, max_sequence=4``).
     """
     rng = as_rng(rng)
     if isinstance(slot, str):
@@ -92,16 +92,16 @@ def sample_tree(
 def sample_program(
     grammar: Grammar,
     rng: RNGLike | int,
-    max_depth: int = 4,
-    max_sequence: int = 6,
+    max_depth: int,
+    max_sequence: int,
     max_tokens: int | None = None,
     max_tries: int = 100_000,
 ) -> Node:
     """A random whole program.
 
-    With ``max_tokens=None`` this is the reference SHC's initial/restart sample (the
-    depth and sequence caps hold by construction, size is unbounded); with
-    ``max_tokens=45`` it is the capped variant (rejection until within the limit).
+    The depth and sequence caps hold by construction; with ``max_tokens`` samples are
+    drawn until one is within it. (Karel's reference SHC samples its initial and
+    restart programs with depth 4, sequence 6 and no token cap.)
 
     Raises:
         ValueError: a cap is not positive.

@@ -26,7 +26,7 @@ def dedupe_by_behaviour(
     programs: Iterable[P],
     states: Sequence[Any],
     runner: Callable[[P, Any], Hashable],
-    mode: str = "every_state",
+    mode: str,
 ) -> list[P]:
     """Drop programs that behave like one kept earlier.
 

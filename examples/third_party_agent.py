@@ -21,8 +21,7 @@ from innatecoder.agents.base import env_id_of
 from innatecoder.agents.callbacks import RunMonitor
 from innatecoder.agents.evaluation import evaluate_policy, make_env
 from innatecoder.agents.types import Budget, RunInfo
-from innatecoder.dsl.karel import KAREL_GRAMMAR, ProgramPolicy
-from innatecoder.dsl.sampling import sample_program
+from innatecoder.dsl.karel import ProgramPolicy, sample_program
 
 
 class RandomProgramSearch:
@@ -40,7 +39,7 @@ class RandomProgramSearch:
         env = make_env(env_or_id)
         monitor.start()
         while not monitor.exhausted():
-            program = sample_program(KAREL_GRAMMAR, rng, max_tokens=self.max_tokens)
+            program = sample_program(rng, max_tokens=self.max_tokens)
             result = evaluate_policy(ProgramPolicy(program), env)
             monitor.report(
                 result.mean_return,

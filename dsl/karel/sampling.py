@@ -8,16 +8,34 @@ from ..mutation import mutate as _mutate
 from ..sampling import sample_program as _sample_program
 from .language import KAREL_GRAMMAR, KarelNode
 
-__all__ = ["sample_program", "mutate", "SEARCH_LIMITS"]
+__all__ = [
+    "MAX_DEPTH",
+    "MAX_SEQUENCE",
+    "MAX_TOKENS",
+    "REGROW_DEPTH",
+    "REGROW_SEQUENCE",
+    "SEARCH_LIMITS",
+    "sample_program",
+    "mutate",
+]
+
+#: The reference search's size limits (karel-reference): depth 4, longest sequence 6,
+#: 45 tokens. Random programs obey the first two; neighbours all three.
+MAX_DEPTH = 4
+MAX_SEQUENCE = 6
+MAX_TOKENS = 45
+#: Caps of the sub-tree the syntax mutation regrows in place of a node.
+REGROW_DEPTH = 2
+REGROW_SEQUENCE = 4
 
 #: The limits every SHC neighbour must respect: depth 4, sequence 6, 45 tokens.
-SEARCH_LIMITS = Limits(max_depth=4, max_sequence=6, max_tokens=45)
+SEARCH_LIMITS = Limits(MAX_DEPTH, MAX_SEQUENCE, MAX_TOKENS)
 
 
 def sample_program(
     rng: RNGLike | int,
-    max_depth: int = 4,
-    max_sequence: int = 6,
+    max_depth: int = MAX_DEPTH,
+    max_sequence: int = MAX_SEQUENCE,
     max_tokens: int | None = None,
 ) -> KarelNode:
     """A random Karel program from the reference distribution.
@@ -46,4 +64,11 @@ def mutate(
     """
     if not isinstance(program, KarelNode):
         raise TypeError(f"program must be a Karel tree, got {type(program).__name__}")
-    return _mutate(program, rng, KAREL_GRAMMAR, limits or SEARCH_LIMITS)  # type: ignore[return-value]
+    return _mutate(  # type: ignore[return-value]
+        program,
+        rng,
+        limits or SEARCH_LIMITS,
+        regrow_depth=REGROW_DEPTH,
+        regrow_sequence=REGROW_SEQUENCE,
+        grammar=KAREL_GRAMMAR,
+    )

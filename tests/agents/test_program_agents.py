@@ -13,8 +13,7 @@ from innatecoder.agents import (
 )
 from innatecoder.agents.callbacks import CurveRecorder
 from innatecoder.agents.evaluation import evaluate_policy
-from innatecoder.dsl.karel import KAREL_GRAMMAR, ProgramPolicy
-from innatecoder.dsl.sampling import sample_program
+from innatecoder.dsl.karel import ProgramPolicy, sample_program
 
 ENV = "Karel-Harvester-v0"
 AGENTS = {
@@ -31,9 +30,7 @@ def random_best():
     """Best mean return of ten random grammar programs on the same initial states."""
     rng = random.Random(0)
     return max(
-        evaluate_policy(
-            ProgramPolicy(sample_program(KAREL_GRAMMAR, rng)), ENV
-        ).mean_return
+        evaluate_policy(ProgramPolicy(sample_program(rng)), ENV).mean_return
         for _ in range(10)
     )
 
@@ -108,10 +105,11 @@ def test_identical_programs_are_evaluated_once():
     from innatecoder.agents.evaluation import ProgramEvaluator
     from innatecoder.agents.types import Budget, RunInfo
     from innatecoder.dsl.karel import parse
+    from innatecoder.dsl.karel.search import KarelLanguage
 
     reported = []
     monitor = RunMonitor(Budget(10), reported.append, RunInfo("t", ENV, 0, Budget(10)))
-    ev = ProgramEvaluator(ENV, monitor, ProgramPolicy, lambda p: p.canonical())
+    ev = ProgramEvaluator(KarelLanguage().scorer(ENV), monitor, lambda p: p.canonical())
     a = parse("DEF run m( WHILE c( frontIsClear c) w( pickMarker move w) m)")
     b = parse("run { while (frontIsClear) { pickMarker; move } }")  # same program
     assert ev.evaluate(a) == ev.evaluate(b) > 0

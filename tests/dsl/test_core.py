@@ -93,13 +93,33 @@ def test_sampling_and_mutation_are_generic():
     for _ in range(200):
         t = sample_program(g, rng, max_depth=3, max_sequence=3)
         assert t.type == "root" and t.depth <= 3 and t.max_sequence <= 3
-        m = mutate(t, rng, limits=limits)
+        m = mutate(t, rng, limits, regrow_depth=2, regrow_sequence=2)
         assert within_limits(m, limits) and m.type == "root"
-    assert sample_tree(g, "atom", rng).type == "atom"
+    assert sample_tree(g, "atom", rng, 2, 2).type == "atom"
     with pytest.raises(MutationError):
-        sample_program(g, rng, max_tokens=1, max_tries=20)
+        sample_program(g, rng, 3, 3, max_tokens=1, max_tries=20)
     with pytest.raises(ValueError):
-        mutate(g.node("x"), rng)
+        mutate(g.node("x"), rng, limits, regrow_depth=2, regrow_sequence=2)
+
+
+def test_core_takes_no_language_defaults():
+    """The DSL core has no Karel limits: sizes, regrow caps and filter mode are required."""
+    import inspect
+
+    from innatecoder.dsl import grow, mutate_with
+
+    g = toy()
+    with pytest.raises(TypeError):
+        Limits()  # type: ignore[call-arg]
+    with pytest.raises(TypeError):
+        sample_program(g, random.Random(0))  # type: ignore[call-arg]
+    with pytest.raises(TypeError):
+        mutate(sample_program(g, 0, 3, 3), 0, Limits(3, 3, 8))  # type: ignore[call-arg]
+    with pytest.raises(TypeError):
+        dedupe_by_behaviour([], [], evaluate)  # type: ignore[call-arg]
+    for function, name in [(grow, "max_depth"), (mutate_with, "limits")]:
+        parameter = inspect.signature(function).parameters[name]
+        assert parameter.default is inspect.Parameter.empty
 
 
 def test_extraction_and_behaviour_dedupe():
@@ -113,7 +133,7 @@ def test_extraction_and_behaviour_dedupe():
     assert sorted(groups) == ["atom", "expr"]
     assert options_for_slot(groups, g, Slot("atom")) == [x, one]
     states = [0, 2]
-    assert dedupe_by_behaviour([a, b, c], states, evaluate) == [a, c]
+    assert dedupe_by_behaviour([a, b, c], states, evaluate, "every_state") == [a, c]
     assert dedupe_by_behaviour([a, b, c], states, evaluate, mode="signature") == [a, c]
     with pytest.raises(ValueError, match="mode"):
         dedupe_by_behaviour([a], states, evaluate, mode="fuzzy")

@@ -101,7 +101,7 @@ def test_mutation_custom_limits_and_errors():
     with pytest.raises(TypeError):
         mutate("DEF run m( move m)", rng)  # type: ignore[arg-type]
     with pytest.raises(ValueError):
-        Limits(max_depth=0)
+        Limits(max_depth=0, max_sequence=6, max_tokens=45)
     with pytest.raises(TypeError, match="rng"):
         mutate(p, None)  # type: ignore[arg-type]
 
