@@ -11,6 +11,7 @@ offline.
 from __future__ import annotations
 
 import email.utils
+import hashlib
 import json
 import logging
 import math
@@ -25,6 +26,7 @@ from innatecoder.agents.foundation.prompts import build_prompt
 from innatecoder.agents.foundation.recording import RecordingWriter, check_messages
 
 __all__ = [
+    "CONSTRAIN_MODES",
     "Backend",
     "OpenAICompatibleBackend",
     "DUMMY_API_KEY",
@@ -35,6 +37,8 @@ __all__ = [
 
 #: Key sent to local servers (vLLM, Ollama, llama.cpp) that need none.
 DUMMY_API_KEY = "sk-no-key-required"
+#: How a server can be sent the DSL's grammar (``OpenAICompatibleBackend(constrain=)``).
+CONSTRAIN_MODES = ("none", "llama.cpp", "vllm")
 
 _LOG = logging.getLogger(__name__)
 
@@ -238,6 +242,14 @@ class OpenAICompatibleBackend:
         record_to: A JSONL path or :class:`RecordingWriter` every call is written to.
         extra_body: Extra JSON fields for the request (server-specific options).
         sleep: Function used to wait between retries (tests pass a fake).
+        constrain: ``"none"``; ``"llama.cpp"`` sends the DSL's grammar as GBNF in
+            the request's ``grammar`` field (llama.cpp's server); ``"vllm"`` sends
+            it as ``structured_outputs.grammar`` (vLLM 0.10.2 on) and as
+            ``guided_grammar`` (older vLLM), which each server ignores if it does
+            not know it. A server that ignores the grammar still gets its answers
+            parsed and rejects counted.
+        language: whose grammar to send (``"karel"`` or ``"microrts"``).
+        max_depth, max_sequence: bounds the sent grammar is unrolled to.
     """
 
     def __init__(
@@ -257,7 +269,15 @@ class OpenAICompatibleBackend:
         record_to: str | os.PathLike[str] | RecordingWriter | None = None,
         extra_body: Mapping[str, Any] | None = None,
         sleep: Callable[[float], None] = time.sleep,
+        constrain: str = "none",
+        language: str = "karel",
+        max_depth: int | None = 4,
+        max_sequence: int | None = 6,
     ) -> None:
+        if constrain not in CONSTRAIN_MODES:
+            raise ValueError(
+                f"constrain must be one of {CONSTRAIN_MODES}, got {constrain!r}"
+            )
         if not isinstance(model, str) or not model:
             raise ValueError(f"model must be a non-empty string, got {model!r}")
         if base_url is not None and (
@@ -302,6 +322,27 @@ class OpenAICompatibleBackend:
         self.backoff_max = float(backoff_max)
         self.max_n_per_call = _check_count(max_n_per_call)
         self.extra_body = dict(extra_body or {})
+        self.constrain = constrain
+        self._grammar_fields: dict[str, Any] = {}
+        self.grammar_sha256: str | None = None
+        if constrain != "none":
+            from innatecoder.agents.foundation.local import program_grammar
+
+            dialect = "gbnf" if constrain == "llama.cpp" else "ebnf"
+            text = program_grammar(
+                language,
+                dialect=dialect,
+                max_depth=max_depth,
+                max_sequence=max_sequence,
+            )
+            self.grammar_sha256 = hashlib.sha256(text.encode()).hexdigest()[:16]
+            if constrain == "llama.cpp":
+                self._grammar_fields = {"grammar": text}
+            else:
+                self._grammar_fields = {
+                    "structured_outputs": {"grammar": text},
+                    "guided_grammar": text,
+                }
         self._sleep = sleep
         if record_to is None or isinstance(record_to, RecordingWriter):
             self.recorder = record_to
@@ -467,14 +508,21 @@ class OpenAICompatibleBackend:
                 # every top-up request with the same sample
                 kwargs["seed"] = self.seed + self._requests
             self._requests += 1
-            if self.extra_body:
-                kwargs["extra_body"] = self.extra_body
+            if self.extra_body or self._grammar_fields:
+                kwargs["extra_body"] = {**self.extra_body, **self._grammar_fields}
             got, attempts = self._request(kwargs)
             # a server may send more choices than were asked for: keep exactly the
             # number asked, and record how many came (``returned``)
             returned, got = len(got), got[:ask]
             if self.recorder is not None:
                 params = {k: v for k, v in kwargs.items() if k != "messages"}
+                if self.extra_body:  # the grammar text is named, not repeated
+                    params["extra_body"] = dict(self.extra_body)
+                else:
+                    params.pop("extra_body", None)
+                if self.constrain != "none":
+                    params["constrain"] = self.constrain
+                    params["grammar_sha256"] = self.grammar_sha256
                 params.update(
                     backend="openai-compatible",
                     base_url=self.base_url,
