@@ -1,7 +1,7 @@
 """Latency of the competition bridge per ``getAction``, next to the env's own step time.
 
 On one 16x16 state (basesWorkers16x16A after ``--cycles`` cycles of WorkerRush vs
-LightRush, so both sides have armies and pending actions), in one run and side by side:
+WorkerRush: about 20 units, most of them busy), in one run and side by side:
 
 * ``convert``: the state's Java JSON text -> engine ``GameState`` (what every
   ``getAction`` pays), and the answer -> JSON;
@@ -16,7 +16,7 @@ Each figure is the median over ``--repeat`` rounds of the mean over ``--calls`` 
 in milliseconds, wall clock (the loopback needs it). The served policies are the
 WorkerRush bot and a MicroLanguage worker-rush program (``ProgramBot``). Run:
 
-    python benchmarks/microrts_bridge.py [--calls 200] [--repeat 5] [--cycles 300]
+    python benchmarks/microrts_bridge.py [--calls 200] [--repeat 5] [--cycles 305]
 """
 
 from __future__ import annotations
@@ -51,9 +51,9 @@ PROGRAM = "for(Unit u){ u.train(Worker,EnemyDir,20) u.harvest(2) u.attack(Closes
 
 
 def build_state(cycles: int) -> GameState:
-    """basesWorkers16x16A after ``cycles`` cycles of WorkerRush vs LightRush."""
+    """basesWorkers16x16A after ``cycles`` cycles of WorkerRush vs WorkerRush."""
     state = GameState.from_map(load_map(MAP), make_unit_type_table(2))
-    b0, b1 = make_bot("WorkerRush"), make_bot("LightRush")
+    b0, b1 = make_bot("WorkerRush"), make_bot("WorkerRush")
     for _ in range(cycles):
         state.step(b0.get_action(0, state), b1.get_action(1, state))
     return state
@@ -117,6 +117,9 @@ def bench_policy(name: str, factory, state: GameState, calls: int, repeat: int) 
             f.readline()
 
         out["loopback"] = timed(round_trip, calls, repeat)
+        f.write(b"gameOver -1\n")
+        f.flush()
+        f.readline()
         f.close()
         sock.close()
     out["policy_name"] = name
@@ -151,7 +154,7 @@ def main() -> None:
     parser.add_argument("--calls", type=int, default=200, help="calls per round")
     parser.add_argument("--repeat", type=int, default=5, help="rounds (median kept)")
     parser.add_argument(
-        "--cycles", type=int, default=300, help="cycles played before measuring"
+        "--cycles", type=int, default=305, help="cycles played before measuring"
     )
     args = parser.parse_args()
     if args.calls < 1 or args.repeat < 1 or args.cycles < 0:
