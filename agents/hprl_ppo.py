@@ -21,7 +21,12 @@ from innatecoder.agents.evaluation import (
     make_env,
     normalise_seeds,
 )
-from innatecoder.agents.ppo import SB3Trainer, check_positive_ints, small_grid_cnn
+from innatecoder.agents.ppo import (
+    SB3Trainer,
+    check_positive_ints,
+    checkpointed_evaluations,
+    small_grid_cnn,
+)
 from innatecoder.agents.types import BudgetLike, LearningCurvePoint
 
 __all__ = ["HPRLPPO", "HPRLPolicy", "ProgramCompositionEnv"]
@@ -247,6 +252,10 @@ class HPRLPPO:
 
             self._vae = load_vae(self.weights)
         return self._vae
+
+    def checkpointed_evaluations(self, env_or_id: EnvOrId, seed: int) -> int | None:
+        """Curve points behind this run's checkpoint (``None``: none); see the harness."""
+        return checkpointed_evaluations(self.checkpoint_dir, env_or_id, seed)
 
     def entropy_for(self, env_or_id: EnvOrId) -> float:
         """The entropy coefficient of a run (HPRL: 0.1 on OneStroke, else 0.05)."""

@@ -10,6 +10,7 @@ records scored on the 16 task seeds, checkpoints, and a ``Policy`` with ``reset`
 from __future__ import annotations
 
 import json
+import os
 import re
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
@@ -28,6 +29,7 @@ __all__ = [
     "PPOPolicy",
     "SB3Trainer",
     "check_positive_ints",
+    "checkpointed_evaluations",
     "episode_budget",
     "small_grid_cnn",
 ]
@@ -48,6 +50,30 @@ def check_positive_ints(**values: object) -> None:
     for key, value in values.items():
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ValueError(f"{key} must be a positive int, got {value!r}")
+
+
+def _run_folder(root: str | Path, env_id: str, seed: int) -> Path:
+    """The checkpoint folder of one (env, seed) run under ``root``."""
+    return Path(root) / re.sub(r"[^\w.-]", "_", f"{env_id}-seed{int(seed)}")
+
+
+def checkpointed_evaluations(
+    checkpoint_dir: str | Path | None, env_or_id: EnvOrId, seed: int
+) -> int | None:
+    """Curve points already behind the run's checkpoint (``None``: no checkpoint).
+
+    The harness keeps that many rows of an interrupted run's CSV and appends the
+    resumed run's points after them.
+    """
+    if checkpoint_dir is None:
+        return None
+    state = _run_folder(checkpoint_dir, env_id_of(env_or_id), seed) / "state.json"
+    if not state.is_file():
+        return None
+    try:
+        return int(json.loads(state.read_text())["counters"][0])
+    except (OSError, ValueError, KeyError, IndexError, TypeError) as exc:
+        raise ValueError(f"checkpoint state {state} is damaged: {exc}") from None
 
 
 def small_grid_cnn() -> type:
@@ -158,10 +184,12 @@ class SB3Trainer:
         self.eval_interval = eval_interval
         self.checkpoint_dir = None
         if checkpoint_dir is not None:
-            run = re.sub(r"[^\w.-]", "_", f"{self.info.env_id}-seed{self.info.seed}")
-            self.checkpoint_dir = Path(checkpoint_dir) / run
+            self.checkpoint_dir = _run_folder(
+                checkpoint_dir, self.info.env_id, self.info.seed
+            )
         self.steps_of = steps_of
         self.best_params: Any = None
+        self._resumed_seconds = 0.0
 
     def _state_key(self) -> dict[str, Any]:
         return {
@@ -176,7 +204,12 @@ class SB3Trainer:
         d = self.checkpoint_dir
         if d is None or not (d / "state.json").is_file():
             return model
-        state = json.loads((d / "state.json").read_text())
+        try:
+            state = json.loads((d / "state.json").read_text())
+        except ValueError as exc:
+            raise ValueError(
+                f"checkpoint state {d / 'state.json'} is damaged: {exc}"
+            ) from None
         if state.get("key") != self._state_key():
             raise ValueError(
                 f"checkpoint in {d} belongs to another run ({state.get('key')}); "
@@ -186,6 +219,7 @@ class SB3Trainer:
         m = self.monitor
         m.evaluations, m.episodes, m.steps = state["counters"]
         m.best_return = state["best_return"]
+        self._resumed_seconds = float(state.get("seconds", 0.0))
         if (d / "best.zip").is_file():
             self.best_params = load(d / "best.zip").get_parameters()
         return model
@@ -195,17 +229,23 @@ class SB3Trainer:
         if d is None:
             return
         d.mkdir(parents=True, exist_ok=True)
-        model.save(d / "model.zip")
-        if improved:
-            model.save(d / "best.zip")
+        # Written aside, then moved in (state last): a run killed while saving
+        # keeps its previous, consistent checkpoint.
+        names = ["model"] + (["best"] if improved else [])
+        for name in names:
+            model.save(d / f"{name}.next.zip")
         m = self.monitor
         state = {
             "key": self._state_key(),
             "counters": [m.evaluations, m.episodes, m.steps],
             "best_return": m.best_return,
+            "seconds": m.seconds,
             "num_timesteps": int(model.num_timesteps),
         }
-        (d / "state.json").write_text(json.dumps(state) + "\n")
+        (d / "state.next.json").write_text(json.dumps(state) + "\n")
+        for name in names:
+            os.replace(d / f"{name}.next.zip", d / f"{name}.zip")
+        os.replace(d / "state.next.json", d / "state.json")
 
     def run(self, model: Any) -> LearningCurvePoint:
         """Train ``model`` until the budget is spent; leave it with the best weights."""
@@ -254,6 +294,8 @@ class SB3Trainer:
         # SB3's default logger makes an empty folder in the temp dir on every learn().
         model.set_logger(Logger(folder=None, output_formats=[]))
         monitor.start()
+        # A resumed run's clock goes on from its checkpoint (curve and time budget).
+        monitor._t0 -= self._resumed_seconds
         if not monitor.exhausted():
             model.learn(
                 total_timesteps=10**12, callback=hook, reset_num_timesteps=False
@@ -377,6 +419,10 @@ class PPO:
             return make_env(env_id, kwargs)
 
         return build
+
+    def checkpointed_evaluations(self, env_or_id: EnvOrId, seed: int) -> int | None:
+        """Curve points behind this run's checkpoint (``None``: none); see the harness."""
+        return checkpointed_evaluations(self.checkpoint_dir, env_or_id, seed)
 
     def build_model(self, env_or_id: EnvOrId, seed: int) -> Any:
         """The untrained SB3 model in its vector env (also used by the benchmark)."""

@@ -85,6 +85,24 @@ def read_curve_csv(path: Path) -> list[dict[str, Any]]:
     return rows
 
 
+def _sound_rows(path: Path) -> list[dict[str, Any]]:
+    """The rows of a run CSV without a last row cut off by a kill mid-write.
+
+    Rows are appended and flushed one at a time, so only the last can be partial;
+    a file damaged elsewhere gives no rows (the curve starts afresh).
+    """
+    try:
+        return read_curve_csv(path)
+    except ValueError:
+        pass
+    lines = path.read_text(encoding="utf-8", errors="replace").splitlines(True)
+    path.write_text("".join(lines[:-1]), encoding="utf-8")
+    try:
+        return read_curve_csv(path)
+    except ValueError:
+        return []
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """One run of a sweep.
@@ -245,11 +263,17 @@ class CsvCurveWriter(BaseCallback):
 
     With ``on_program_change``, a point whose best program differs from the last row's
     is written too (self-play: the output program changes without a "new best").
+    With ``keep_upto``, an existing file's first sound rows of at most that many
+    evaluations are kept and the run's points follow them (a resumed checkpoint).
     """
 
-    def __init__(self, path: Path, on_program_change: bool = False) -> None:
+    def __init__(
+        self, path: Path, on_program_change: bool = False, keep_upto: int | None = None
+    ) -> None:
         self.path = path
         self.on_program_change = on_program_change
+        self.keep_upto = keep_upto
+        self.kept = 0
         self.rows = 0
         self.last: LearningCurvePoint | None = None
         self.latest: LearningCurvePoint | None = None
@@ -259,10 +283,23 @@ class CsvCurveWriter(BaseCallback):
 
     def _open(self) -> None:
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        kept = []
+        if self.keep_upto is not None and self.path.is_file():
+            kept = [
+                r for r in _sound_rows(self.path) if r["evaluations"] <= self.keep_upto
+            ]
+        self.keep_upto = None
         self._file = self.path.open("w", newline="", encoding="utf-8")
         self._writer = csv.writer(self._file)
         self._writer.writerow(CSV_COLUMNS)
+        for row in kept:
+            self._writer.writerow([row[c] for c in CSV_COLUMNS])
         self._file.flush()
+        if kept:
+            self.rows = self.kept = len(kept)
+            self.last = LearningCurvePoint(
+                **{**kept[-1], "best_program": kept[-1]["best_program"] or None}
+            )
 
     def write(self, point: LearningCurvePoint) -> None:
         """Write one point."""
@@ -330,6 +367,21 @@ class _ProgressReporter(BaseCallback):
         return True
 
 
+def _checkpoint_resume(agent: Any, spec: RunSpec) -> int | None:
+    """Curve points an agent with checkpoints (the deep-RL ones) resumes after.
+
+    Such an agent (one with ``checkpoint_dir`` and ``checkpointed_evaluations``) not
+    given a folder checkpoints into ``seed_<s>.checkpoint/`` beside the run's CSV, so
+    an interrupted run, rerun, goes on from its checkpoint and keeps its curve.
+    """
+    points = getattr(agent, "checkpointed_evaluations", None)
+    if not callable(points) or not hasattr(agent, "checkpoint_dir"):
+        return None
+    if agent.checkpoint_dir is None:
+        agent.checkpoint_dir = spec.folder / f"seed_{spec.seed}.checkpoint"
+    return points(spec.env_id, spec.seed)
+
+
 def execute_run(
     spec: RunSpec,
     progress: Callable[[float], None] | None = None,
@@ -349,7 +401,11 @@ def execute_run(
     import innatecoder.envs  # noqa: F401  (registers the Karel ids in this process)
 
     agent = build_agent(spec.agent)
-    writer = CsvCurveWriter(spec.part_path, on_program_change=spec.domain != "karel")
+    writer = CsvCurveWriter(
+        spec.part_path,
+        on_program_change=spec.domain != "karel",
+        keep_upto=_checkpoint_resume(agent, spec),
+    )
     callback: list[BaseCallback] = [writer]
     if progress is not None:
         callback.append(_ProgressReporter(spec.budget, progress, progress_interval))
@@ -363,7 +419,7 @@ def execute_run(
                 f"agent {spec.agent.label!r} reported no learning-curve point on "
                 f"{spec.env_id}; a MicroRTS agent must call its callback"
             )
-        if writer.latest is None:
+        if writer.latest is None and not writer.kept:
             from innatecoder.agents.evaluation import evaluate_policy
 
             info = RunInfo(spec.agent.label, spec.env_id, spec.seed, spec.budget)
