@@ -267,8 +267,12 @@ def run_experiments(
         for g in checkpoints
         for b in agents
     ]
+    # a run may end past its budget, so its final policy need not be any checkpoint's
+    finals = [
+        (final(a, s), final(b, s)) for s in usable for a in agents for b in agents
+    ]
     rush = [(final(a, s), ("bot", bot)) for s in usable for a in agents for bot in bots]
-    table.play(efficiency, workers, progress, "efficiency")
+    table.play(efficiency + finals, workers, progress, "efficiency")
     table.play(rush, workers, progress, "tournament")
 
     def score(a: Player, b: Player) -> float:

@@ -104,6 +104,14 @@ def test_efficiency_scores_follow_the_games(tmp_path, capsys):
     assert rates[8] == 0.5
 
 
+def test_final_policies_play_each_other_even_off_the_checkpoints(tmp_path, capsys):
+    """With no checkpoint at the final games, the final-vs-final table is still played."""
+    out = tmp_path / "o"
+    assert _compare(out, "--checkpoints", "2,5") == 0
+    text = capsys.readouterr().out
+    assert "| system | 2 games | 5 games |" in text
+
+
 def test_bad_map_agent_games_and_checkpoints_are_clear_errors(tmp_path, capsys):
     """Unknown map or agent, fractional games, bad checkpoints: exit 2 with the reason."""
     cases = [
