@@ -36,10 +36,9 @@ from innatecoder.agents.types import Budget, BudgetLike, OptionSetReport, RunInf
 from innatecoder.dsl.ast import Node
 from innatecoder.dsl.errors import MutationError
 from innatecoder.dsl.microrts.search import MicroLanguage
-from innatecoder.dsl.signatures import dedupe_by_behaviour
 
 from .evaluation import Arena
-from .options import OptionLibrary
+from .options import OptionLibrary, distinct_behaviours
 from .policy import RTSPolicy
 from .run import SelfPlayMonitor, run_selfplay
 from .selfplay import SELFPLAY, make_selfplay
@@ -250,9 +249,7 @@ class _MixedAgent(SelfPlaySHC):
         if not programs:
             return 0
         states = language.behaviour_states(rng, self.filter_states, programs)
-        kept = dedupe_by_behaviour(
-            programs, states, language.tracer(), mode=language.filter_mode
-        )
+        kept = distinct_behaviours(programs, states, language.tracer())
         self.library.add(kept)
         return len(kept)
 

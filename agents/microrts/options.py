@@ -16,13 +16,14 @@ neighbours stay local; and a boolean can be replaced too ([LISS] never changes o
 from __future__ import annotations
 
 import random
-from collections.abc import Hashable, Iterable
+from collections.abc import Callable, Hashable, Iterable, Sequence
+from typing import Any
 
 from innatecoder.dsl.ast import Node
 from innatecoder.dsl.errors import MutationError
 from innatecoder.dsl.microrts.search import MicroLanguage
 
-__all__ = ["OptionLibrary"]
+__all__ = ["OptionLibrary", "distinct_behaviours"]
 
 #: Node picks a library mutation tries before giving up (no option fits).
 _MAX_TRIES = 50
@@ -83,3 +84,38 @@ class OptionLibrary:
             return options[int(r.random() * len(options))]
 
         return self.language.replace_node(program, rng, propose, _MAX_TRIES)
+
+
+def distinct_behaviours(
+    programs: Sequence[Node],
+    states: Sequence[Any],
+    trace: Callable[[Node, Any], Hashable],
+) -> list[Node]:
+    """One program per distinct action signature (the first in order), as [LISS] keeps.
+
+    Same result as comparing whole signatures (``dedupe_by_behaviour(...,
+    mode="signature")``), computed by refining groups state by state: a program alone
+    in its group already differs from every other, so it is not traced on the later
+    states.
+    """
+    groups: list[list[Node]] = [list(dict.fromkeys(programs))]
+    done: list[Node] = []
+    for state in states:
+        refined: list[list[Node]] = []
+        for group in groups:
+            split: dict[Hashable, list[Node]] = {}
+            for p in group:
+                split.setdefault(trace(p, state), []).append(p)
+            for part in split.values():
+                if len(part) == 1:
+                    done.append(part[0])
+                else:
+                    refined.append(part)
+        groups = refined
+        if not groups:
+            break
+    done += [g[0] for g in groups]
+    order: dict[Node, int] = {}
+    for i, p in enumerate(programs):
+        order.setdefault(p, i)
+    return sorted(done, key=order.__getitem__)

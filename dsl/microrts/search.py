@@ -46,21 +46,18 @@ __all__ = ["MicroLanguage", "action_signature", "gather_states"]
 _STATES_PER_GAME = 200
 
 
-def action_signature(program: Node, state: Any) -> Hashable:
-    """The orders ``program`` issues on ``state`` (a ``GameState``), as a hashable tuple.
-
-    It plays player 0 if player 0 has an idle unit, else player 1. A program that
-    raises gets the signature ``("error",)``.
-    """
-    from .interpreter import ProgramBot
-
+def _probe_player(state: Any) -> int:
+    """Player 0 if it has an idle unit, else player 1 ([LISS]'s filter)."""
     assignments = state.assignments
-    player = (
-        0 if any(u.player == 0 and u not in assignments for u in state.units) else 1
-    )
-    bot = ProgramBot(program, 0)
+    for u in state.units:
+        if u.player == 0 and u not in assignments:
+            return 0
+    return 1
+
+
+def _orders_key(bot: Any, state: Any) -> Hashable:
     try:
-        orders = bot.get_action(player, state)
+        orders = bot.get_action(_probe_player(state), state)
     except Exception:  # noqa: BLE001 - an erroring program is one more behaviour
         return ("error",)
     return tuple(
@@ -74,6 +71,17 @@ def action_signature(program: Node, state: Any) -> Hashable:
         )
         for u, a in orders
     )
+
+
+def action_signature(program: Node, state: Any) -> Hashable:
+    """The orders ``program`` issues on ``state`` (a ``GameState``), as a hashable tuple.
+
+    It plays player 0 if player 0 has an idle unit, else player 1. A program that
+    raises gets the signature ``("error",)``.
+    """
+    from .interpreter import ProgramBot
+
+    return _orders_key(ProgramBot(program, 0), state)
 
 
 def gather_states(
@@ -118,8 +126,10 @@ def gather_states(
 
         state = start.clone()
         keep(state)
-        try:
-            play_game(state, ProgramBot(a, g), ProgramBot(b, g + 1), on_cycle=keep)
+        try:  # with skipping, on_cycle sees exactly the decision points
+            play_game(
+                state, ProgramBot(a, g), ProgramBot(b, g + 1), skip=True, on_cycle=keep
+            )
         except Exception:  # noqa: BLE001 - a program error ends that rollout only
             pass
         if len(found) > _STATES_PER_GAME:
@@ -240,8 +250,19 @@ class MicroLanguage:
         )
 
     def tracer(self) -> Tracer:
-        """:func:`action_signature`."""
-        return action_signature
+        """:func:`action_signature`, with one compiled bot per program, reused."""
+        from .interpreter import ProgramBot
+
+        bots: dict[Node, Any] = {}
+
+        def trace(program: Node, state: Any) -> Hashable:
+            bot = bots.get(program)
+            if bot is None:
+                bot = bots[program] = ProgramBot(program, 0)
+            bot.reset()
+            return _orders_key(bot, state)
+
+        return trace
 
     # Model answers -----------------------------------------------------------------
     def model_answers(
