@@ -462,7 +462,7 @@ class LocalBackend:
         if cache is None:
             cache = DynamicCache()
             with torch.no_grad():
-                self._model(ids[:, :-1], past_key_values=cache, use_cache=True)
+                self._model(ids[:, :-1], cache=cache, use_cache=True)
         self._prefixes[key] = cache
         while len(self._prefixes) > max(1, self.prefix_cache_size):
             del self._prefixes[next(iter(self._prefixes))]
