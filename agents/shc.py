@@ -32,9 +32,9 @@ class SHC(HillClimbingAgent):
         k: Neighbours per step (reference code 250; the paper describes 1000).
         best_of_k: Evaluate all ``k`` neighbours and move to the best (the paper's
             description) instead of the first improvement (the reference code).
-        **kwargs: ``seeds``, ``make_kwargs``, ``target_return``, ``max_depth``,
-            ``max_sequence``, ``max_tokens``, ``restart_max_tokens``
-            (see ``ProgramSearchAgent``).
+        **kwargs: ``language`` (Karel by default), ``seeds``, ``make_kwargs``,
+            ``target_return``, ``max_depth``, ``max_sequence``, ``max_tokens``,
+            ``restart_max_tokens`` (see ``ProgramSearchAgent``).
 
     Example:
         >>> import innatecoder.envs
