@@ -204,42 +204,32 @@ class ProgramPolicy:
     def _run_live(
         self, env: Any, seed: int | None, options: dict[str, Any] | None
     ) -> tuple[float, int]:
-        """:meth:`run_episode` on a Karel env's live observation (``step_live``).
+        """:meth:`run_episode` on a Karel env's live observation (``play_live``).
 
-        The env changes one observation array in place and returns only reward and
-        ``terminated`` (never truncated), so there is no copy and no info dict per
-        step; the program reads the array before the next step, as it would a copy.
+        The env changes one observation array in place and plays the steps in its
+        own loop, with no copy and no info dict per step; the program reads the
+        array before the next step, as it would a copy.
         """
         obs = env.reset_live(seed=seed, options=options)
         self.reset()
         action = self.act(obs)
         if action is None:
             return 0.0, 0
-        step = env.step_live
-        total = 0.0
-        steps = 0
         rt = self._rt
-        try:
-            if rt is None:  # flat code or generated source
-                send = self._gen.send
-                while True:
-                    reward, terminated = step(action)
-                    total += reward
-                    steps += 1
-                    if terminated:
-                        break
-                    action = send(obs)
-            else:  # closures: the runtime holds the observation already
-                resume = self._gen.__next__
-                while True:
-                    reward, terminated = step(action)
-                    total += reward
-                    steps += 1
-                    if terminated:
-                        break
-                    rt.b = None
-                    action = resume()
-        except (StopIteration, StopProgram):
+        if rt is None:  # flat code or generated source: obs is sent (the same array)
+            respond = self._gen.send
+        else:  # closures: the runtime holds the array already
+            resume = self._gen.__next__
+
+            def respond(_obs: Any) -> int:
+                rt.b = None
+                try:
+                    return resume()
+                except StopProgram:
+                    raise StopIteration from None
+
+        total, steps, stopped = env.play_live(action, respond)
+        if stopped:
             self._finish()
         return float(total), steps
 

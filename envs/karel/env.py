@@ -8,7 +8,7 @@ seeding, crash handling, info, rendering) lives here once.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any, ClassVar, SupportsFloat
 
 import gymnasium as gym
@@ -16,7 +16,7 @@ import numpy as np
 from gymnasium import spaces
 
 from innatecoder.envs.karel import rendering
-from innatecoder.envs.karel.world import NUM_CHANNELS, KarelWorld
+from innatecoder.envs.karel.world import ACTION_METHODS, NUM_CHANNELS, KarelWorld
 
 __all__ = ["KarelEnv", "TaskParams", "MAX_GRID_SIZE", "MAX_TASK_SEED", "RESET_OPTIONS"]
 
@@ -247,9 +247,45 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
         self._done = terminated
         return reward, terminated
 
+    def play_live(
+        self, action: int, respond: Callable[[np.ndarray], int]
+    ) -> tuple[float, int, bool]:
+        """Play the rest of an episode begun by :meth:`reset_live`, from ``action``.
+
+        Each step is :meth:`step_live`'s; after a step that does not end the episode,
+        ``respond(observation)`` (the live array) gives the next action, or raises
+        ``StopIteration`` when the policy has stopped (a generator's ``send`` does
+        both). Returns the sum of the rewards, the steps taken and whether the policy
+        stopped (rather than the env ending the episode). One loop here saves a call
+        per step over calling :meth:`step_live` from outside.
+        """
+        if self._done:
+            self.step(action)  # raises ResetNeeded
+        world = self.world
+        obs = world.state
+        reward_of = self.reward
+        total = 0.0
+        steps = 0
+        stopped = False
+        try:
+            while True:
+                if type(action) is not int or not 0 <= action < 5:
+                    action = self._coerce_action(action)
+                ACTION_METHODS[action](world)
+                reward, terminated = reward_of(world, action)
+                total += reward
+                steps += 1
+                if terminated or world.crashed:
+                    self._done = True
+                    break
+                action = respond(obs)
+        except StopIteration:
+            stopped = True
+        return total, steps, stopped
+
     @classmethod
     def steps_live(cls) -> bool:
-        """Whether :meth:`reset_live`/:meth:`step_live` play this class's episodes.
+        """Whether :meth:`reset_live`, :meth:`step_live`, :meth:`play_live` play its episodes.
 
         False for a subclass that overrides ``reset`` or ``step`` (its episodes may
         differ from the live ones); evaluators then use the ordinary API.

@@ -16,6 +16,7 @@ from enum import IntEnum
 import numpy as np
 
 __all__ = [
+    "ACTION_METHODS",
     "Action",
     "ACTION_NAMES",
     "Direction",
@@ -191,7 +192,7 @@ class KarelWorld:
     # ------------------------------------------------------------------ actions
     def apply(self, action: int) -> None:
         """Run one action (see :class:`Action`); crash rules as the reference."""
-        _ACTIONS[action](self)
+        ACTION_METHODS[action](self)
 
     def move(self) -> None:
         """Step forward; blocked: crash, or turn around when not crashable."""
@@ -301,8 +302,9 @@ def _flat_view(state: np.ndarray) -> memoryview:
     return memoryview(state).cast("B")
 
 
-#: ``apply``'s dispatch, indexed by action code.
-_ACTIONS = (
+#: The world's action methods indexed by action code (``apply``'s dispatch; an
+#: evaluation loop calls ``ACTION_METHODS[action](world)`` to save a call).
+ACTION_METHODS = (
     KarelWorld.move,
     KarelWorld.turn_left,
     KarelWorld.turn_right,
