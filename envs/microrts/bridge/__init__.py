@@ -14,6 +14,8 @@ the protocol's JSON. ``innatecoder microrts serve`` runs it from the command lin
   :func:`actions_from_json`).
 * :mod:`.session`: one connection's exchange without sockets (:class:`BridgeSession`).
 * :mod:`.server`: the threaded TCP server (:class:`BridgeServer`, :func:`warm_up`).
+* :mod:`.env_policy`: a policy trained through the PettingZoo env (``act(obs)`` ->
+  gridnet action) as a bridge player (:class:`EnvPolicyPlayer`).
 * :mod:`.client`: the Java side in Python (:class:`SocketAIClient`, :func:`play_through`),
   for checking and timing a server without Java.
 
@@ -43,6 +45,7 @@ from .convert import (
     utt_from_json,
     utt_to_json,
 )
+from .env_policy import EnvPolicyPlayer, env_observation
 from .protocol import (
     ACK,
     DEFAULT_HOST,
@@ -66,6 +69,7 @@ __all__ = [
     "DEFAULT_IDLE_TIMEOUT",
     "DEFAULT_MAX_CLIENTS",
     "DEFAULT_PORT",
+    "EnvPolicyPlayer",
     "MAX_MESSAGE_BYTES",
     "Player",
     "ProtocolError",
@@ -73,6 +77,7 @@ __all__ = [
     "actions_from_json",
     "actions_to_json",
     "as_player",
+    "env_observation",
     "parse_command",
     "play_through",
     "state_from_json",

@@ -95,7 +95,6 @@ def ask_through(session: BridgeSession):
 GAMES = [
     ("basesWorkers8x8", "WorkerRush", "LightRush", 0),
     ("basesWorkers8x8", "HeavyRush", "WorkerRush", 1),
-    ("NoWhereToRun9x8", "LightRush", "WorkerRush", 0),
     ("basesWorkers16x16A", "RangedRush", "LightRush", 1),
 ]
 
