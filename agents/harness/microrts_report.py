@@ -133,7 +133,11 @@ class GameTable:
         self.map_name = map_name
         self.scores: dict[str, float] = {}
         if path.is_file():
-            for line in path.read_text(encoding="utf-8").splitlines():
+            text = path.read_text(encoding="utf-8")
+            if text and not text.endswith("\n"):  # cut mid-write: drop the piece
+                text = text[: text.rfind("\n") + 1]
+                path.write_text(text, encoding="utf-8")
+            for line in text.splitlines():
                 try:
                     record = json.loads(line)
                     self.scores[record["key"]] = float(record["score"])

@@ -187,3 +187,20 @@ def test_karel_compare_and_run_take_corpus(capsys):
         with pytest.raises(SystemExit):
             main(["karel", command, "--help"])
         assert "--corpus NAME" in capsys.readouterr().out
+
+
+def test_game_table_skips_a_cut_line_and_plays_the_pair_again(tmp_path):
+    """A games file cut mid-line keeps its sound records; the cut pair counts as missing."""
+    from innatecoder.agents.harness.microrts_report import GameTable
+
+    a, b, c = ("program", RUSH), ("program", HARVEST), ("bot", "WorkerRush")
+    path = tmp_path / "games.jsonl"
+    table = GameTable(path, "NoWhereToRun9x8")
+    table.add(a, b, 1.0)
+    with path.open("a") as f:
+        f.write('{"key": "[[\\"program\\"')  # an interrupted write
+    again = GameTable(path, "NoWhereToRun9x8")
+    assert again.get(a, b) == 1.0 and again.get(b, a) == 0.0
+    assert again.missing([(a, b), (b, a), (a, c)]) == [(a, c)]
+    again.add(a, c, 0.5)  # appended after the cut piece was dropped
+    assert GameTable(path, "NoWhereToRun9x8").get(a, c) == 0.5
