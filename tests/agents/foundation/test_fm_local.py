@@ -174,3 +174,21 @@ def test_cli_local_backend_records_and_exports(tiny, tmp_path, capsys) -> None:
     )  # fmt: skip
     assert bad == 2
     assert "x.gguf' does not exist" in capsys.readouterr().err
+
+
+def test_cli_map_asks_for_microlanguage_programs(tiny, tmp_path, capsys) -> None:
+    """fm generate --map uses the MicroRTS prompt and grammar; fm prompt --map prints it."""
+    out = tmp_path / "rts.jsonl"
+    code = main(
+        ["fm", "generate", "--backend", "local", "--model", str(tiny), "--map",
+         "NoWhereToRun9x8", "--n", "2", "--batch-size", "2", "--max-tokens", "160",
+         "--close-after", "40", "--no-progress", "--out", str(out)]
+    )  # fmt: skip
+    assert code == 0
+    assert "(2 parse, 0 rejected)" in capsys.readouterr().out
+    (record, _) = read_recording(out).answers
+    assert record.task == "NoWhereToRun9x8" and record.variant is None
+    assert record.params["language"] == "microrts"
+    assert main(["fm", "prompt", "--map", "NoWhereToRun9x8"]) == 0
+    assert "MicroRTS" in capsys.readouterr().out
+    assert main(["fm", "prompt", "--map", "NoSuchMap"]) == 2
