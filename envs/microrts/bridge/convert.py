@@ -32,6 +32,7 @@ from ..engine import (
     make_unit_type_table,
 )
 from ..engine.mapfile import MAX_MAP_CELLS, compress_terrain, terrain_from_string
+from .errors import BridgeFormatError
 
 __all__ = [
     "BridgeFormatError",
@@ -69,10 +70,6 @@ _UTT_BOOLS = (
 _JAVA_INT = 2**31 - 1
 #: A pending action further from now than this is refused (Java ints; games end far sooner).
 _MAX_DURATION = 10**6
-
-
-class BridgeFormatError(MicroRTSError):
-    """A protocol payload (unit table, game state or action list) is not what Java writes."""
 
 
 class Constants:

@@ -26,6 +26,8 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+from .errors import ProtocolError
+
 __all__ = [
     "ACK",
     "DEFAULT_HOST",
@@ -51,10 +53,6 @@ COMMANDS = ("budget", "utt", "preGameAnalysis", "getAction", "gameOver", "end")
 PAYLOAD_COMMANDS = frozenset({"utt", "preGameAnalysis", "getAction"})
 
 _JAVA_INT = 2**31 - 1
-
-
-class ProtocolError(ValueError):
-    """A protocol line is not one of the messages ``SocketAI`` sends."""
 
 
 class Command(NamedTuple):
