@@ -186,8 +186,8 @@ class GridnetVecEnv(VecEnv):
             if isinstance(opp, str) and opp == SELF_PLAY:
                 if n_envs - len(self._slots) < 2:
                     raise ValueError(
-                        f"n_envs={n_envs} leaves one seat for a self-play game, "
-                        "which needs two: use an even n_envs"
+                        f"n_envs={n_envs} with opponents {opponents!r} leaves one "
+                        "seat for a self-play game, which needs two: change n_envs"
                     )
                 game: _BotGame | _SelfPlayGame = _SelfPlayGame(
                     parallel_env(
