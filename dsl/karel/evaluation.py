@@ -192,6 +192,15 @@ def score(
 ) -> EvaluationResult:
     """Evaluate ``policy``: one episode per seed, in ``env`` as given."""
     by_task_seed = _resets_by_task_seed(env)
+    if (
+        by_task_seed
+        and isinstance(policy, ProgramPolicy)
+        and (max_steps is None or max_steps >= policy.max_calls)
+    ):  # play_episode's first case, for all seeds at once
+        returns, steps = policy.run_episodes(env, seeds)
+        return EvaluationResult(
+            sum(returns) / len(returns), tuple(returns), seeds, len(seeds), steps
+        )
     returns = []
     steps = 0
     for seed in seeds:

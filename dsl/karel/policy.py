@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
@@ -64,6 +65,7 @@ class ProgramPolicy:
         "_runner",
         "_shape",
         "_geo",
+        "_tables",
     )
 
     def __init__(
@@ -94,6 +96,7 @@ class ProgramPolicy:
             self._vm = compile_vm(program)  # also fails early on a bad tree
         self._shape: tuple[int, ...] = ()
         self._geo: Any = None
+        self._tables: tuple[Any, ...] = ()
         self._calls_seen = 0
         self._gen: Any = None
         self._rt: Runtime | None = None
@@ -201,6 +204,29 @@ class ProgramPolicy:
                 self._finish()
         return float(total), steps
 
+    def run_episodes(
+        self, env: Any, task_seeds: Iterable[int]
+    ) -> tuple[list[float], int]:
+        """One :meth:`run_episode` per task seed (``options={"task_seed": s}``).
+
+        Returns the returns, in seed order, and the env steps over all episodes.
+        On a bare Karel env the episodes run back to back on its live observation,
+        without the per-episode checks of :meth:`run_episode`.
+        """
+        steps_live = getattr(type(env), "steps_live", None)
+        run = (
+            self._run_live
+            if steps_live is not None and steps_live()
+            else self.run_episode
+        )
+        returns = []
+        steps = 0
+        for s in task_seeds:
+            total, n = run(env, None, {"task_seed": s})
+            returns.append(total)
+            steps += n
+        return returns, steps
+
     def _run_live(
         self, env: Any, seed: int | None, options: dict[str, Any] | None
     ) -> tuple[float, int]:
@@ -212,8 +238,10 @@ class ProgramPolicy:
         """
         obs = env.reset_live(seed=seed, options=options)
         self.reset()
-        action = self.act(obs)
-        if action is None:
+        try:
+            action = self._start(obs)  # act()'s first step, without its checks
+        except (StopIteration, StopProgram):
+            self._finish()
             return 0.0, 0
         rt = self._rt
         if rt is None:  # flat code or generated source: obs is sent (the same array)
@@ -246,49 +274,36 @@ class ProgramPolicy:
                 raise ValueError(
                     f"expected a (16, H, W) Karel observation, got shape {obs.shape}"
                 )
-            self._geo = geometry(int(obs.shape[1]), int(obs.shape[2]))
+            geo = self._geo = geometry(int(obs.shape[1]), int(obs.shape[2]))
             self._shape = obs.shape
+            # The compiled programs' arguments after observation and budget, but
+            # for the per-episode WHILE-guard dict and the no-agent callback.
+            self._tables = (
+                geo.front,
+                geo.left,
+                geo.right,
+                geo.marker0,
+                geo.a4,
+                geo.hw,
+                geo.m16,
+            )
         dtype = obs.dtype
         self._convert = not (
             dtype is _U8 or dtype is _BOOL or dtype == _U8 or dtype == _BOOL
         )
         if self._convert:
             obs = obs != 0
-        geo = self._geo
         fn = self._source
         if fn is None and self._vm is not None:
             gen = self._vm(
-                self._count,
-                obs,
-                self.max_calls,
-                geo.front,
-                geo.left,
-                geo.right,
-                geo.marker0,
-                geo.a4,
-                geo.hw,
-                geo.m16,
-                {},
-                _no_agent,
+                self._count, obs, self.max_calls, *self._tables, {}, _no_agent
             )
             self._rt = None
         elif fn is not None:
-            gen = fn(
-                obs,
-                self.max_calls,
-                geo.front,
-                geo.left,
-                geo.right,
-                geo.marker0,
-                geo.a4,
-                geo.hw,
-                geo.m16,
-                {},
-                _no_agent,
-            )
+            gen = fn(obs, self.max_calls, *self._tables, {}, _no_agent)
             self._rt = None
         else:
-            rt = self._rt = Runtime(obs, self.max_calls, geo)
+            rt = self._rt = Runtime(obs, self.max_calls, self._geo)
             gen = self._runner(rt)
         self._gen = gen
         return next(gen)
