@@ -77,35 +77,57 @@ def checkpointed_evaluations(
 
 
 def small_grid_cnn() -> type:
-    """The features extractor class for (C, H, W) grids smaller than NatureCNN's 36x36.
+    """The features extractor class for Karel's (16, H, W) grids (NatureCNN needs 36x36).
 
-    Two 3x3 same-padding convolutions keep every cell (the agent's cell and the walls
-    next to it matter, so no pooling), then one linear layer over the flattened map.
+    Two 3x3 same-padding convolutions (each cell then sees the 5x5 square around it),
+    read two ways: at the robot's cell (channels 0-3 mark it, one-hot by heading) and
+    averaged over the map; a linear layer over both. A Karel policy reacts to what is
+    around the robot wherever it stands, and reading the robot's cell gives that one
+    set of weights for every position; the first version flattened the map into a
+    linear layer (a weight per cell and channel, 2-5x the stock MLP's time per step)
+    and learned nothing on Harvester in 60k steps. No layer grows with the grid.
     """
     import torch
     from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
     from torch import nn
 
     class SmallGridCNN(BaseFeaturesExtractor):
-        """3x3 convolutions over a small grid, then a linear layer."""
+        """3x3 convolutions, read at the robot's cell and averaged, then a linear layer.
+
+        Args:
+            observation_space: A ``(C, H, W)`` box whose first four channels mark the
+                robot's cell (Karel's observation).
+            features_dim: Output size.
+            channels: Width of the convolutions.
+        """
 
         def __init__(
-            self, observation_space: gym.spaces.Box, features_dim: int = 256
+            self,
+            observation_space: gym.spaces.Box,
+            features_dim: int = 64,
+            channels: int = 16,
         ) -> None:
             super().__init__(observation_space, features_dim)
-            c, h, w = observation_space.shape
-            self.net = nn.Sequential(
-                nn.Conv2d(c, 32, 3, padding=1),
+            shape = observation_space.shape
+            if len(shape) != 3 or shape[0] < 4:
+                raise ValueError(
+                    "SmallGridCNN needs (C, H, W) observations whose first 4 channels "
+                    f"mark the robot's cell (Karel's), got shape {shape}"
+                )
+            self.conv = nn.Sequential(
+                nn.Conv2d(shape[0], channels, 3, padding=1),
                 nn.ReLU(),
-                nn.Conv2d(32, 32, 3, padding=1),
-                nn.ReLU(),
-                nn.Flatten(),
-                nn.Linear(32 * h * w, features_dim),
+                nn.Conv2d(channels, channels, 3, padding=1),
                 nn.ReLU(),
             )
+            self.head = nn.Sequential(nn.Linear(2 * channels, features_dim), nn.ReLU())
 
         def forward(self, observations: torch.Tensor) -> torch.Tensor:
-            return self.net(observations.float())
+            x = observations.float()
+            f = self.conv(x)
+            robot = x[:, :4].sum(dim=1, keepdim=True)
+            at_robot = (f * robot).sum(dim=(2, 3))
+            return self.head(torch.cat([at_robot, f.mean(dim=(2, 3))], dim=1))
 
     return SmallGridCNN
 
@@ -375,7 +397,7 @@ class PPO:
         learning_rate: float = 3e-4,
         gamma: float = 0.99,
         ent_coef: float = 0.01,
-        features_dim: int = 256,
+        features_dim: int = 64,
         eval_interval: int = 10_000,
         eval_max_steps: int = 1_000,
         seeds: Iterable[int] = DEFAULT_SEEDS,
@@ -449,6 +471,7 @@ class PPO:
                 "features_extractor_class": small_grid_cnn(),
                 "features_extractor_kwargs": {"features_dim": self.features_dim},
                 "normalize_images": False,
+                "net_arch": [],  # the policy and value heads read the features
             },
             seed=int(seed),
             device="cpu",

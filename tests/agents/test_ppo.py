@@ -32,6 +32,32 @@ def test_small_grid_cnn_fits_karel_grids(shape):
     assert out.shape == (3, 32)
 
 
+def test_small_grid_cnn_has_the_same_weights_for_every_grid_size():
+    """No weight per cell: the 8x8 and 14x22 extractors have the same parameters."""
+    sizes = [
+        sum(
+            p.numel()
+            for p in small_grid_cnn()(gym.spaces.Box(0, 1, s, np.uint8)).parameters()
+        )
+        for s in [(16, 8, 8), (16, 14, 22)]
+    ]
+    assert sizes[0] == sizes[1]
+
+
+def test_small_grid_cnn_reads_the_robot_cell_wherever_it_is():
+    """The same surroundings at two positions give the same robot-cell features."""
+    space = gym.spaces.Box(0, 1, (16, 8, 8), np.uint8)
+    net = small_grid_cnn()(space)
+    grids = torch.zeros((2, 16, 8, 8), dtype=torch.uint8)
+    grids[:, 5] = 1  # no markers anywhere
+    grids[0, 1, 2, 2] = grids[1, 1, 4, 5] = 1  # the robot facing East, two cells
+    with torch.no_grad():
+        f = net.conv(grids.float())
+    assert torch.allclose(f[0, :, 2, 2], f[1, :, 4, 5])
+    with pytest.raises(ValueError, match="first 4 channels"):
+        small_grid_cnn()(gym.spaces.Box(0, 1, (3, 8, 8), np.uint8))
+
+
 def test_ppo_spends_a_step_budget_and_returns_a_suite_policy():
     """A steps budget stops training there; the policy acts through the env API."""
     points = []
