@@ -186,15 +186,21 @@ class Arena:
     def _play(
         self, candidate: Node, opponent: Opponent, side: int, usage: Usage | None
     ) -> GameOutcome:
-        me = ProgramBot(candidate, self.seed + side, usage)
+        state = self.new_state()
+        try:  # a program that cannot even be built (nested too deep) loses
+            me = ProgramBot(candidate, self.seed + side, usage)
+        except Exception:  # noqa: BLE001 - a program error is a loss for it only
+            return self._count(GameOutcome(0.0, 0, "candidate"))
         if isinstance(opponent, Node):
-            other: Bot = ProgramBot(opponent, self.seed + 1 - side)
+            try:
+                other: Bot = ProgramBot(opponent, self.seed + 1 - side)
+            except Exception:  # noqa: BLE001
+                return self._count(GameOutcome(1.0, 0, "opponent"))
         else:
             other = opponent()
             if not isinstance(other, Bot):
                 raise TypeError(f"an opponent factory must return a Bot, got {other!r}")
         bots = (me, other) if side == 0 else (other, me)
-        state = self.new_state()
         error = None
         try:
             result = play_game(state, *bots, skip=True)
@@ -206,10 +212,13 @@ class Arena:
                 error, winner = "opponent", side
             else:
                 raise
-        self.counters.games += 1
-        self.counters.cycles += state.time
         value = 0.5 if winner == -1 else (1.0 if winner == side else 0.0)
-        return GameOutcome(value, state.time, error)
+        return self._count(GameOutcome(value, state.time, error))
+
+    def _count(self, outcome: GameOutcome) -> GameOutcome:
+        self.counters.games += 1
+        self.counters.cycles += outcome.cycles
+        return outcome
 
     # -- pairs and scores ---------------------------------------------------------------
     def pair(

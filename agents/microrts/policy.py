@@ -77,5 +77,9 @@ class RTSPolicy:
         """The gridnet action for ``infos[agent]["state"]`` (a ``GameSnapshot``)."""
         return self._env.act(observation)
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickle by program (the compiled bot is rebuilt), e.g. across processes."""
+        return (RTSPolicy, (self.program, self.player, self.final, self.seed))
+
     def __repr__(self) -> str:
         return f"RTSPolicy({self.text!r}, player={self.player})"

@@ -118,6 +118,16 @@ def test_policy_plays_in_the_engine_and_the_env():
     assert actions["player_0"].shape == (64, 7)
 
 
+def test_policy_pickles():
+    """The policy crosses process boundaries (it pickles by program)."""
+    import pickle
+
+    policy = RTSPolicy(parse("for(Unit u){u.harvest(1)}"), player=1)
+    copy = pickle.loads(pickle.dumps(policy))
+    assert copy.text == policy.text and copy.player == 1
+    assert type(copy.bot()).__name__ == "ProgramBot"
+
+
 def test_innatecoder_builds_options_from_the_model_programs():
     """Parse (rejects counted), dedupe, signature filter, typed sub-programs."""
     agent = InnateCoderRTS(programs=TEXTS, filter_states=40, climb_budget=10)

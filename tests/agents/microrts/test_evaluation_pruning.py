@@ -85,6 +85,23 @@ def test_a_program_error_is_a_loss_for_that_program_only(monkeypatch):
     assert arena.game(EMPTY, broken, 1).error == "opponent"
 
 
+def test_a_program_that_cannot_be_built_loses(monkeypatch):
+    """A program whose compilation fails (e.g. nested too deep) loses; no crash."""
+    real = interpreter._compile
+
+    def compile_or_fail(node, path=(), usage=None):
+        if node.canonical() == "for(Unit u){u.idle()}":
+            raise RecursionError("too deep")
+        return real(node, path, usage)
+
+    monkeypatch.setattr(interpreter, "_compile", compile_or_fail)
+    deep = parse("for(Unit u){u.idle()}")
+    arena = Arena(MAP)
+    assert arena.pair(deep, EMPTY) == (0.0, 0.0)
+    assert arena.pair(EMPTY, deep) == (1.0, 1.0)
+    assert arena.counters.games == 4
+
+
 def test_a_scripted_bot_bug_is_not_hidden():
     """An exception from a scripted opponent (not a program) propagates."""
 
