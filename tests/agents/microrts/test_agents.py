@@ -21,6 +21,7 @@ from innatecoder.agents.microrts.options import OptionLibrary, distinct_behaviou
 from innatecoder.agents.types import Budget
 from innatecoder.dsl.microrts import interpreter, parse, sample_program
 from innatecoder.dsl.microrts.search import MicroLanguage
+from innatecoder.dsl.search import SearchLanguage
 from innatecoder.dsl.signatures import dedupe_by_behaviour
 from innatecoder.envs import microrts
 from innatecoder.envs.microrts.bots import make_bot
@@ -214,6 +215,7 @@ def test_signature_filter_matches_whole_signature_dedupe():
 def test_language_binding():
     """Load, key, mutation, sub-programs, node replacement, traces, scorer."""
     lang = MicroLanguage(MAP, max_cycles=300)
+    assert isinstance(lang, SearchLanguage)
     programs, reasons = lang.load(TEXTS)
     assert len(programs) == 4 and len(reasons) == 1
     attack, harvest = programs[0], programs[1]
