@@ -130,10 +130,12 @@ class _Handler(socketserver.StreamRequestHandler):
             )
         except TimeoutError:
             _log.warning(
-                "%s: slow client, nothing received for %g s; closing the connection",
+                "%s: slow client, no progress for %g s (nothing received, or its "
+                "answers not read); closing the connection",
                 label,
                 bridge.idle_timeout,
             )
+
         except OSError as exc:
             _log.warning(
                 "%s: connection lost (%s) after %d getAction",
@@ -145,6 +147,8 @@ class _Handler(socketserver.StreamRequestHandler):
             _log.exception("%s: internal error; closing the connection", label)
 
     def _send(self, lines: list[str]) -> None:
+        # A client that stops reading its answers blocks this write until the same
+        # idle timeout ends it (TimeoutError, logged as a slow client above).
         self.wfile.write(("\n".join(lines) + "\n").encode("utf-8"))
         self.wfile.flush()
 

@@ -167,7 +167,7 @@ def test_a_silent_client_is_dropped(caplog):
             f.flush()
             assert f.readline() == b"ack\n"
             assert f.readline() == b""
-        wait_for(caplog, "slow client, nothing received for 0.3 s")
+        wait_for(caplog, "slow client, no progress for 0.3 s")
 
 
 def test_a_policy_that_cannot_be_built_costs_one_connection(caplog):
