@@ -68,6 +68,9 @@ _UTT_BOOLS = (
     ("canAttack", "can_attack"),
 )
 _JAVA_INT = 2**31 - 1
+#: Most units a state may hold (real games have a few hundred; the engine's repeated-id
+#: check is linear per unit, so this also bounds the work one message can cause).
+MAX_UNITS = 10_000
 #: A pending action further from now than this is refused (Java ints; games end far sooner).
 _MAX_DURATION = 10**6
 
@@ -392,7 +395,12 @@ def state_from_json(
     old = reuse if reuse is not None else {}
     units: list[Unit] = []
     by_id: dict[int, Unit] = {}
-    for i, raw in enumerate(_list(pgs, "units", "game state: pgs")):
+    raw_units = _list(pgs, "units", "game state: pgs")
+    if len(raw_units) > MAX_UNITS:
+        raise BridgeFormatError(
+            f"game state: {len(raw_units)} units, more than the {MAX_UNITS} accepted"
+        )
+    for i, raw in enumerate(raw_units):
         what = f"game state: units[{i}]"
         o = _obj(raw, what)
         name = _str(o, "type", what)

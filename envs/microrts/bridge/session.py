@@ -82,7 +82,17 @@ class BridgeSession:
         player: The policy answering ``getAction`` (see :func:`as_player`).
         label: How log lines name this client (``"client #3 127.0.0.1:50112"``).
         slow_ms: Log a ``getAction`` whose answer took longer than this (default: the
-            time budget of the ``budget`` message).
+            time budget of the ``budget`` message; 0 never logs).
+
+    Attributes:
+        utt: The unit table of the ``utt`` message (table 2 until one arrives).
+        budget_ms: The time budget of the last ``budget`` message.
+        awaiting: The command whose JSON line comes next, if any.
+        closed: Whether the client sent ``end``.
+        actions_served: ``getAction`` messages answered by the policy.
+        errors: Lines that could not be understood or made the policy fail.
+        last_time: Cycle of the last state (-1 before the first of a game).
+        game_over: Whether ``gameOver`` closed the current game.
     """
 
     def __init__(
@@ -114,11 +124,10 @@ class BridgeSession:
         self.last_time = -1
         reset = getattr(self.player, "reset", None)
         if callable(reset):
+            # A policy's failure is this game's, never the server's.
             try:
                 reset()
-            except (
-                Exception
-            ) as exc:  # a policy's failure is this game's, not the server's
+            except Exception as exc:
                 self._warn(f"policy reset failed: {type(exc).__name__}: {exc}")
 
     @property

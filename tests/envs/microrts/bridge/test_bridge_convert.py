@@ -167,6 +167,7 @@ BAD_STATES = [
     (_edit(["pgs", "terrain"], "01"), "terrain"),
     (_edit(["pgs", "width"], 10**6), "over"),
     (_edit(["actions", 0, "ID"], 9999), "no unit with ID 9999"),
+    (_edit(["pgs", "units"], [{}] * 10_001), "10001 units, more than the 10000"),
     (_edit(["actions", 0, "action", "type"], 9), "'type' = 9 is outside"),
 ]
 
