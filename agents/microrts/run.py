@@ -33,6 +33,9 @@ __all__ = ["SelfPlayMonitor", "run_selfplay"]
 
 #: Driver steps in a row that play no game end the run (every neighbour cached).
 _MAX_IDLE_STEPS = 20
+#: Programs scored in a row from the cache alone end a climb (a game budget would
+#: never be spent by them).
+_MAX_CACHED_SCORES = 2000
 
 
 class SelfPlayMonitor:
@@ -140,9 +143,13 @@ def run_selfplay(
         chain: Mutations per climb round (reference 1000).
         on_accept: Called with each program the driver accepts (pruned).
     """
+    cached = [0, -1]  # scores in a row that played no game; games at the last score
 
     def score(program: Node) -> float:
         value = driver.score(program)
+        games = monitor.counters.games
+        cached[0] = cached[0] + 1 if games == cached[1] else 0
+        cached[1] = games
         monitor.report(driver, value / len(driver.omega))
         return value
 
@@ -152,7 +159,11 @@ def run_selfplay(
         start = driver.start_point()
 
         def should_stop(since: tuple[int, int, int, float] = since) -> bool:
-            return monitor.exhausted() or monitor.spent(climb_budget, since)
+            return (
+                monitor.exhausted()
+                or monitor.spent(climb_budget, since)
+                or cached[0] >= _MAX_CACHED_SCORES
+            )
 
         found, _ = hill_climb(
             start,

@@ -253,3 +253,31 @@ def test_hc_survives_a_program_with_no_neighbour():
             should_stop=bool,
             chain=0,
         )
+
+
+def test_a_climb_of_only_cached_games_ends():
+    """Neighbours whose games are all cached cannot spin a game budget forever."""
+    from innatecoder.agents.microrts import SelfPlayMonitor, run_selfplay
+    from innatecoder.agents.types import Budget, RunInfo
+
+    class NoGames(TableArena):
+        def pair(self, candidate, opponent, usage=None):
+            """Nothing is ever played (every outcome cached)."""
+            return 0.5, 0.5
+
+    arena = NoGames({})
+    driver = make_selfplay("ibr", arena)
+    budget = Budget(10, "games")
+    monitor = SelfPlayMonitor(
+        budget, None, RunInfo("t", "m", 0, budget), arena.counters
+    )
+    monitor.start()
+    run_selfplay(
+        driver,
+        lambda p, rng: A if p != A else B,
+        random.Random(0),
+        monitor,
+        budget,
+        chain=50,
+    )
+    assert arena.counters.games == 0
