@@ -65,6 +65,10 @@ class _Handler(socketserver.StreamRequestHandler):
             _log.warning(
                 "%s: turned away, %d games already running", label, bridge.max_clients
             )
+            try:
+                self._send([f"innatecoder bridge: busy ({bridge.max_clients} games)"])
+            except OSError:
+                pass
             return
         try:
             self._serve(bridge, label, number)

@@ -196,7 +196,9 @@ def test_clients_beyond_the_cap_are_turned_away(caplog):
     ).start() as srv:
         first = SocketAIClient(srv.host, srv.port)
         with socket.create_connection((srv.host, srv.port), timeout=5) as sock:
-            assert sock.makefile("rb").readline() == b""
+            f = sock.makefile("rb")
+            assert f.readline() == b"innatecoder bridge: busy (1 games)\n"
+            assert f.readline() == b""
         wait_for(caplog, "turned away, 1 games already running")
         first.handshake(UTT)
         first.close()
