@@ -4,7 +4,7 @@ Each step: ``j = driver.start_point()``; ``c = hill_climb(j)`` within the climb'
 budget (and the run's); if ``score(c) > score(j)`` under the current Ω, the driver's
 ``update(c)``. The run stops when its budget is spent or a callback says so; the climb
 that was running still ends with its comparison and update, so a run may pass its budget
-by those games (at most ``4·|Ω| + 2·|P|``).
+by the games of those (a few per member of Ω, or of P for 2L's update).
 
 Curve points (one per program scored): ``evaluations`` = evaluation pairs (§6.4),
 ``episodes`` = games played, ``steps`` = game cycles, ``best_program`` = the printed form
