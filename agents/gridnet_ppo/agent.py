@@ -224,9 +224,8 @@ class GridnetPPO:
         return model
 
     def _run_key(self, map_name: str | GameMap, seed: int) -> dict[str, Any]:
-        opponents = (
-            self.opponent if isinstance(self.opponent, list) else [self.opponent]
-        )
+        o = self.opponent
+        opponents = [o] if isinstance(o, str | Bot) else list(o)
         return {
             "agent": self.name,
             "map": map_name.name if isinstance(map_name, GameMap) else str(map_name),

@@ -18,6 +18,7 @@ game's return and length to ``infos[i]["episode"]`` and its result for the seat
 
 from __future__ import annotations
 
+import copy
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -206,7 +207,8 @@ class GridnetVecEnv(VecEnv):
                     False,
                     opts["none_duration"],
                 )
-                bot = make_bot(opp) if isinstance(opp, str) else opp
+                # A given Bot is copied per game: bots keep per-game bookkeeping.
+                bot = make_bot(opp) if isinstance(opp, str) else copy.deepcopy(opp)
                 side = k % 2 if alternate_sides else 0
                 k += 1
                 game = _BotGame(driver, bot, side)

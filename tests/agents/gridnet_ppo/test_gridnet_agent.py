@@ -163,3 +163,17 @@ def test_bad_env_settings_surface_from_the_env():
     """An env option the env refuses (reward name) fails before any training."""
     with pytest.raises(ValueError, match="reward"):
         _small(reward="points").learn(MAP, 128)
+
+
+def test_self_play_and_a_bot_mixture_train_on_16x16():
+    """Self-play seats and bot seats train together on a 16x16 map."""
+    points = []
+    agent = _small(opponent=["self", "RandomBiasedAI"], n_envs=3, batch_size=32)
+    policy = agent.learn(
+        "basesWorkers16x16A",
+        96,
+        seed=1,
+        callback=lambda p: points.append(p.steps) or True,
+    )
+    assert points == [96]
+    assert policy.final.steps == 96
