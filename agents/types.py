@@ -142,6 +142,9 @@ BudgetLike = Budget | int | float | str | tuple[float, str]
 class LearningCurvePoint:
     """The state of a learning run after one more program evaluation.
 
+    In MicroRTS runs ``evaluations`` are evaluation pairs (candidate, opponent), ``episodes``
+    are games and ``steps`` game cycles (``innatecoder.agents.microrts``).
+
     Args:
         evaluations: Programs evaluated so far (each is one mean over the fixed initial
             states; cached repeats are not counted).
