@@ -281,3 +281,28 @@ def test_a_climb_of_only_cached_games_ends():
         chain=50,
     )
     assert arena.counters.games == 0
+
+
+def test_hc_with_real_games_climbs_from_empty_to_a_win():
+    """From e (draws PassiveAI), the climb finds a program that wins both sides."""
+    from innatecoder.dsl.microrts import mutate
+    from innatecoder.envs.microrts.bots import make_bot
+
+    arena = Arena("basesWorkers8x8", max_cycles=1000)
+    scored = []
+
+    def score(p):
+        scored.append(p)
+        return arena.score(p, [lambda: make_bot("PassiveAI")])
+
+    assert score(EMPTY) == 0.5
+    best, value = hill_climb(
+        EMPTY,
+        score,
+        mutate,
+        random.Random(2),
+        stop_value=lambda: 0.9,
+        should_stop=lambda: len(scored) >= 80,
+    )
+    assert value == 1.0 and best != EMPTY
+    assert len(scored) < 80  # stopped by the stop value, not the budget
