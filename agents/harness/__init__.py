@@ -8,7 +8,12 @@ Example:
     [('Karel-Seeder-v0', 'shc', 0), ('Karel-Seeder-v0', 'shc', 1)]
 """
 
-from innatecoder.agents.harness.registry import AGENTS, AgentSpec, build_agent
+from innatecoder.agents.harness.registry import (
+    AGENTS,
+    MICRORTS_AGENTS,
+    AgentSpec,
+    build_agent,
+)
 from innatecoder.agents.harness.report import (
     final_table,
     load_curves,
@@ -28,6 +33,7 @@ from innatecoder.agents.harness.sweep import (
 __all__ = [
     "AGENTS",
     "AgentSpec",
+    "MICRORTS_AGENTS",
     "RunSpec",
     "RunSummary",
     "SweepError",
