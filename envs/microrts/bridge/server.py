@@ -139,7 +139,6 @@ class _Handler(socketserver.StreamRequestHandler):
                 label,
                 bridge.idle_timeout,
             )
-
         except OSError as exc:
             _log.warning(
                 "%s: connection lost (%s) after %d getAction",
