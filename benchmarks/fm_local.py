@@ -82,12 +82,7 @@ def main() -> None:
         for constrain in (True, False)
     }
     backends[True].load()
-    # the same weights for both modes: share the loaded model, compile only once
-    unconstrained = backends[False]
-    unconstrained._model = backends[True]._model
-    unconstrained._tokenizer = backends[True]._tokenizer
-    unconstrained._stop_ids = backends[True]._stop_ids
-    unconstrained._closing = backends[True]._closing
+    backends[False].use_loaded(backends[True])  # the same weights for both modes
     print(f"model {backends[True].path} loaded in {time.perf_counter() - start:.0f} s")
     print(
         f"{'threads':>7} {'mode':>12} {'tokens':>7} {'tok/s':>7} "

@@ -415,6 +415,12 @@ def export_grammar(
         GrammarError: a template is missing or malformed, or the limits leave no
             program.
         ValueError: an unknown dialect or a limit below 1.
+
+    >>> g = Grammar("e", [Production("neg", "e", (Slot("e"),)), Production("x", "e")])
+    >>> print(export_grammar(g, {"neg": ("-(", 0, ")")}), end="")
+    root ::= e
+    neg ::= "-(" e ")"
+    e ::= neg | "x"
     """
     if dialect not in ("gbnf", "ebnf"):
         raise ValueError(f"dialect must be 'gbnf' or 'ebnf', got {dialect!r}")

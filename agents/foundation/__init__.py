@@ -2,7 +2,8 @@
 
 InnateCoder asks a foundation model for programs that solve a task and harvests options
 from them. This package builds the prompts (:func:`build_prompt`), talks to any
-OpenAI-compatible server (:class:`OpenAICompatibleBackend`), records every call as JSONL
+OpenAI-compatible server (:class:`OpenAICompatibleBackend`) or runs a local model
+(:class:`LocalBackend`, grammar-constrained), records every call as JSONL
 and replays recordings offline (:class:`ReplayBackend`), and bundles a hand-written
 corpus of answers (:func:`load_corpus`) so the agents run with no model at all.
 """
@@ -15,6 +16,7 @@ from innatecoder.agents.foundation.backends import (
     OpenAICompatibleBackend,
     generate_for_task,
 )
+from innatecoder.agents.foundation.constrain import program_grammar
 from innatecoder.agents.foundation.corpus import (
     CORPUS_DIR,
     corpus_backend,
@@ -25,10 +27,12 @@ from innatecoder.agents.foundation.corpus import (
 from innatecoder.agents.foundation.errors import (
     BackendError,
     FoundationModelError,
+    ModelLoadError,
     RecordingError,
     RecordingWarning,
     ReplayError,
 )
+from innatecoder.agents.foundation.local import LocalBackend
 from innatecoder.agents.foundation.prompts import (
     GRAMMAR,
     GUIDELINES,
@@ -57,6 +61,8 @@ __all__ = [
     "FoundationModelError",
     "GRAMMAR",
     "GUIDELINES",
+    "LocalBackend",
+    "ModelLoadError",
     "OpenAICompatibleBackend",
     "PromptRecord",
     "Recording",
@@ -74,6 +80,7 @@ __all__ = [
     "generate_for_task",
     "load_corpus",
     "load_corpus_recording",
+    "program_grammar",
     "prompt_id",
     "read_recording",
     "task_description",

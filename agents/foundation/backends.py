@@ -326,7 +326,7 @@ class OpenAICompatibleBackend:
         self._grammar_fields: dict[str, Any] = {}
         self.grammar_sha256: str | None = None
         if constrain != "none":
-            from innatecoder.agents.foundation.local import program_grammar
+            from innatecoder.agents.foundation.constrain import program_grammar
 
             dialect = "gbnf" if constrain == "llama.cpp" else "ebnf"
             text = program_grammar(

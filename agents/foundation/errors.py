@@ -8,6 +8,7 @@ __all__ = [
     "RecordingError",
     "RecordingWarning",
     "ReplayError",
+    "ModelLoadError",
 ]
 
 
@@ -29,3 +30,7 @@ class RecordingWarning(UserWarning):
 
 class ReplayError(FoundationModelError, LookupError):
     """A replayed request has no (or not enough) recorded answers."""
+
+
+class ModelLoadError(FoundationModelError, ValueError):
+    """A local model file or folder is missing, unreadable or not a model."""
