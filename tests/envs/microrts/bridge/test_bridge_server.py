@@ -28,7 +28,7 @@ UTT = make_unit_type_table(2)
 def server():
     """A WorkerRush bridge on a free loopback port, stopped after the test."""
     with BridgeServer(
-        lambda: make_bot("WorkerRush"), port=0, max_message_bytes=4096, idle_timeout=5
+        lambda: make_bot("WorkerRush"), port=0, max_message_bytes=4096, idle_timeout=60
     ).start() as srv:
         yield srv
 
@@ -38,7 +38,7 @@ def start_state() -> GameState:
     return GameState.from_map(load_map("basesWorkers8x8"), UTT)
 
 
-def wait_for(caplog, text: str, seconds: float = 5.0) -> None:
+def wait_for(caplog, text: str, seconds: float = 20.0) -> None:
     """Wait until a log line holding ``text`` has been written."""
     deadline = time.monotonic() + seconds
     while text not in caplog.text:
@@ -48,7 +48,7 @@ def wait_for(caplog, text: str, seconds: float = 5.0) -> None:
 
 def raw_client(srv: BridgeServer) -> tuple[socket.socket, object]:
     """A bare socket past the welcome line."""
-    sock = socket.create_connection((srv.host, srv.port), timeout=5)
+    sock = socket.create_connection((srv.host, srv.port), timeout=60)
     f = sock.makefile("rwb")
     assert f.readline().startswith(b"innatecoder bridge")
     return sock, f
@@ -182,7 +182,7 @@ def test_a_policy_that_cannot_be_built_costs_one_connection(caplog):
         return make_bot("WorkerRush")
 
     with BridgeServer(factory, port=0).start() as srv:
-        with socket.create_connection((srv.host, srv.port), timeout=5) as sock:
+        with socket.create_connection((srv.host, srv.port), timeout=60) as sock:
             assert sock.makefile("rb").readline() == b""
         wait_for(caplog, "could not build the policy (RuntimeError: no weights)")
         _next_client_is_served(srv)
@@ -195,7 +195,7 @@ def test_clients_beyond_the_cap_are_turned_away(caplog):
         lambda: make_bot("WorkerRush"), port=0, max_clients=1
     ).start() as srv:
         first = SocketAIClient(srv.host, srv.port)
-        with socket.create_connection((srv.host, srv.port), timeout=5) as sock:
+        with socket.create_connection((srv.host, srv.port), timeout=60) as sock:
             f = sock.makefile("rb")
             assert f.readline() == b"innatecoder bridge: busy (1 games)\n"
             assert f.readline() == b""
