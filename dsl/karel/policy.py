@@ -26,8 +26,12 @@ __all__ = ["ProgramPolicy", "BACKENDS"]
 BACKENDS = ("auto", "vm", "closure", "source")
 _U8 = np.dtype(np.uint8)
 _BOOL = np.dtype(np.bool_)
-#: With ``backend="auto"``, switch to generated source after this many calls.
-_SOURCE_AFTER_CALLS = 600
+#: With ``backend="auto"``, switch to generated source once a program has made this
+#: many calls in one episode, or ``_SOURCE_AFTER_CALLS`` across episodes. Building
+#: the source costs about as much as 2,000-3,000 calls of flat code (0.5-1 ms), so a
+#: program that makes fewer calls per episode rarely runs long enough to repay it.
+_SOURCE_AFTER_EPISODE_CALLS = 200
+_SOURCE_AFTER_CALLS = 2000
 
 
 class ProgramPolicy:
@@ -42,8 +46,9 @@ class ProgramPolicy:
         program: a program tree, a statement tree, or program text in either syntax.
         max_calls: the call budget (10,000 as the reference).
         backend: ``"auto"`` (flat code first, generated source once the program
-            has made 600 calls across episodes), ``"vm"``, ``"closure"`` or ``"source"``
-            (which falls back to ``"vm"`` when nesting is too deep for CPython).
+            has made 200 calls in one episode or 2,000 across episodes), ``"vm"``,
+            ``"closure"`` or ``"source"`` (which falls back to ``"vm"`` when nesting
+            is too deep for CPython).
 
     Raises:
         TypeError: ``program`` is not a Karel tree or string.
@@ -107,9 +112,13 @@ class ProgramPolicy:
         """Forget the running episode; the next ``act`` starts the program again."""
         self._rt = None
         if self.backend == "auto" and self._source is None:
-            self._calls_seen += self._count[0]
+            calls = self._count[0]
+            self._calls_seen += calls
             self._count[0] = 0
-            if self._calls_seen >= _SOURCE_AFTER_CALLS:
+            if (
+                calls >= _SOURCE_AFTER_EPISODE_CALLS
+                or self._calls_seen >= _SOURCE_AFTER_CALLS
+            ):
                 self._source = compile_source(self.program)
         if self._gen is not None:
             self._gen.close()

@@ -264,6 +264,7 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
         world = self.world
         obs = world.state
         reward_of = self.reward
+        methods = ACTION_METHODS
         total = 0.0
         steps = 0
         stopped = False
@@ -271,7 +272,7 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
             while True:
                 if type(action) is not int or not 0 <= action < 5:
                     action = self._coerce_action(action)
-                ACTION_METHODS[action](world)
+                methods[action](world)
                 reward, terminated = reward_of(world, action)
                 total += reward
                 steps += 1

@@ -68,6 +68,9 @@ ACTION_NAMES: tuple[str, ...] = (
 # Row/column offsets of one step in each direction (N, E, S, W).
 _DROW = (-1, 0, 1, 0)
 _DCOL = (0, 1, 0, -1)
+# Heading after a left / right turn, indexed by heading.
+_LEFT = (3, 0, 1, 2)
+_RIGHT = (1, 2, 3, 0)
 
 
 class KarelWorld:
@@ -214,36 +217,51 @@ class KarelWorld:
 
     def turn_left(self) -> None:
         """Turn 90 degrees anticlockwise."""
-        self._turn((self.direction - 1) % 4)
+        self._turn(_LEFT[self.direction])
 
     def turn_right(self) -> None:
         """Turn 90 degrees clockwise."""
-        self._turn((self.direction + 1) % 4)
+        self._turn(_RIGHT[self.direction])
 
     def _turn(self, new_direction: int) -> None:
         cell = self.row * self.width + self.col
         cells = self._cells
-        cells[self.direction * self._hw + cell] = 0
-        cells[new_direction * self._hw + cell] = 1
+        hw = self._hw
+        cells[self.direction * hw + cell] = 0
+        cells[new_direction * hw + cell] = 1
         self.direction = new_direction
 
     def pick_marker(self) -> None:
         """Take a marker; an empty cell crashes a crashable world."""
-        n = self._markers[self.row * self.width + self.col]
+        i = self.row * self.width + self.col
+        markers = self._markers
+        n = markers[i]
         if n == 0:
             if self.crashable:
                 self.crashed = True
             return
-        self.set_markers(self.row, self.col, n - 1)
+        markers[i] = n - 1  # set_markers(row, col, n - 1), inlined
+        self.total_markers -= 1
+        cells = self._cells
+        hw = self._hw
+        cells[(MARKER_CHANNEL + n) * hw + i] = 0
+        cells[(MARKER_CHANNEL + n - 1) * hw + i] = 1
 
     def put_marker(self) -> None:
         """Drop a marker; an 11th marker crashes a crashable world."""
-        n = self._markers[self.row * self.width + self.col]
+        i = self.row * self.width + self.col
+        markers = self._markers
+        n = markers[i]
         if n == MAX_MARKERS:
             if self.crashable:
                 self.crashed = True
             return
-        self.set_markers(self.row, self.col, n + 1)
+        markers[i] = n + 1  # set_markers(row, col, n + 1), inlined
+        self.total_markers += 1
+        cells = self._cells
+        hw = self._hw
+        cells[(MARKER_CHANNEL + n) * hw + i] = 0
+        cells[(MARKER_CHANNEL + n + 1) * hw + i] = 1
 
     # ---------------------------------------------------------- task-side edits
     def set_markers(self, row: int, col: int, count: int) -> None:
