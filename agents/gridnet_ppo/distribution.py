@@ -4,7 +4,7 @@ Per cell the action is 7 numbers (type, move/harvest/return/produce direction, p
 type, attack cell: ``ACTION_NVEC``) and the env's mask has 78 entries (their legal
 values). Only cells whose mask row allows something (an idle unit of the player) can
 act, so the distribution gathers those rows of the whole batch once and works on them
-with one masked ``log_softmax`` per component: a handful of small tensor operations per
+with one masked ``log_softmax``: a handful of small tensor operations per
 batch, never 7 * H*W ``Categorical`` objects (SB3's MultiDiscrete way, 9-50 steps/s).
 
 What counts, per acting cell: the action type, and only the parameter(s) that type
@@ -31,9 +31,22 @@ READS = np.zeros((ACTION_NVEC[0], COMPONENTS), dtype=np.float32)
 READS[:, 0] = 1
 for _t, _cs in {1: (1,), 2: (2,), 3: (3,), 4: (4, 5), 5: (6,)}.items():
     READS[_t, list(_cs)] = 1
-_BOUNDS = np.concatenate([[0], np.cumsum(ACTION_NVEC)]).tolist()
+_WIDEST = max(ACTION_NVEC)
 _READS = torch.as_tensor(READS)
 _NEG = -1e8  # logit of an illegal value: exp() is exactly 0, no NaN anywhere
+
+
+def _padding_index() -> torch.Tensor:
+    """``(7, 49)`` indices into a 79-wide row (a mask row plus one padding entry)."""
+    idx = np.full((COMPONENTS, _WIDEST), CELL_WIDTH, dtype=np.int64)
+    start = 0
+    for c, k in enumerate(ACTION_NVEC):
+        idx[c, :k] = np.arange(start, start + k)
+        start += k
+    return torch.as_tensor(idx)
+
+
+_INDEX = _padding_index()
 
 
 class GridnetDistribution:
@@ -62,20 +75,16 @@ class GridnetDistribution:
         self.rows = torch.nonzero(legal.any(dim=-1)).squeeze(-1)
         legal = legal[self.rows]
         scores = logits.reshape(-1, CELL_WIDTH)[self.rows]
-        masked = torch.where(legal, scores, torch.full_like(scores, _NEG))
-        self.masked = masked
-        self.log_p = [
-            torch.log_softmax(masked[:, a:b], dim=-1)
-            for a, b in zip(_BOUNDS[:-1], _BOUNDS[1:], strict=True)
-        ]
+        # Components side by side, each padded to 49 with impossible entries: one
+        # masked log_softmax for all of them (cheap: only acting cells are here).
+        index = _INDEX.to(logits.device)
+        pad = scores.new_zeros((scores.shape[0], 1))
+        wide = torch.cat([scores, pad], dim=1)[:, index]  # (rows, 7, 49)
+        ok = torch.cat([legal, pad.bool()], dim=1)[:, index]
+        self.masked = torch.where(ok, wide, torch.full_like(wide, _NEG))
+        self.log_p = torch.log_softmax(self.masked, dim=-1)
         #: ``(rows, 7)``: the component has a legal value at all.
-        self.has = torch.stack(
-            [
-                legal[:, a:b].any(dim=-1)
-                for a, b in zip(_BOUNDS[:-1], _BOUNDS[1:], strict=True)
-            ],
-            dim=-1,
-        )
+        self.has = ok.any(dim=-1)
 
     def _spread(self, picks: torch.Tensor) -> torch.Tensor:
         """``(rows, 7)`` choices of the acting cells into ``(batch, cells, 7)``."""
@@ -89,19 +98,11 @@ class GridnetDistribution:
         m = self.masked
         u = torch.rand(m.shape, generator=generator, device=m.device, dtype=m.dtype)
         noisy = m - torch.log(-torch.log(u.clamp(1e-20, 1.0 - 1e-7)))
-        picks = torch.stack(
-            [
-                noisy[:, a:b].argmax(dim=-1)
-                for a, b in zip(_BOUNDS[:-1], _BOUNDS[1:], strict=True)
-            ],
-            dim=-1,
-        )
-        return self._spread(picks)
+        return self._spread(noisy.argmax(dim=-1))
 
     def mode(self) -> torch.Tensor:
         """The most likely legal value of each component, ``(batch, cells, 7)``."""
-        picks = torch.stack([lp.argmax(dim=-1) for lp in self.log_p], dim=-1)
-        return self._spread(picks)
+        return self._spread(self.masked.argmax(dim=-1))
 
     def _per_sample(self, per_row: torch.Tensor) -> torch.Tensor:
         out = per_row.new_zeros(self.batch)
@@ -116,23 +117,15 @@ class GridnetDistribution:
             actions: ``(batch, cells, 7)`` or flat ``(batch, cells * 7)`` integers.
         """
         a = actions.long().reshape(-1, COMPONENTS)[self.rows]
-        lp = torch.stack(
-            [
-                lp_c.gather(-1, a[:, c : c + 1]).squeeze(-1)
-                for c, lp_c in enumerate(self.log_p)
-            ],
-            dim=-1,
-        )
+        lp = self.log_p.gather(-1, a.unsqueeze(-1)).squeeze(-1)  # (rows, 7)
         weights = _READS.to(lp.device)[a[:, 0]] * self.has
         return self._per_sample((lp * weights).sum(dim=-1))
 
     def entropy(self) -> torch.Tensor:
         """Entropy of each sample's joint action choice, ``(batch,)``."""
-        h = (
-            torch.stack([-(lp.exp() * lp).sum(dim=-1) for lp in self.log_p], dim=-1)
-            * self.has
-        )
-        p_type = self.log_p[0].exp()  # (rows, 6)
-        reads = _READS.to(p_type.device)[:, 1:]
+        p = self.log_p.exp()
+        h = -(p * self.log_p).sum(dim=-1) * self.has  # (rows, 7)
+        p_type = p[:, 0, : ACTION_NVEC[0]]  # (rows, 6)
+        reads = _READS.to(p.device)[:, 1:]
         per_row = h[:, 0] + ((p_type @ reads) * h[:, 1:]).sum(dim=-1)
         return self._per_sample(per_row)
