@@ -234,7 +234,9 @@ class Evaluator:
 
     Episodes step the env under the wrappers ``gymnasium.make`` added when those cannot
     change a program's rollout (:func:`skip_inert_wrappers`), which saves a tenth of
-    the time of short episodes.
+    the time of short episodes; on a bare Karel env they run on its live observation
+    (:meth:`~innatecoder.envs.karel.env.KarelEnv.play_live`: no observation copy and
+    no info dict per step), the same episodes at about twice the rate.
 
     Attributes:
         env: the env as made.
