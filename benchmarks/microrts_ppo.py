@@ -11,7 +11,9 @@ For basesWorkers8x8 and basesWorkers16x16A with 1 and 8 envs, both against Passi
   9-50 steps/s reference of ``ecosystem-notes.md``.
 
 Rollout settings: 1 env n_steps 256, 8 envs n_steps 128 (SB3's stock model: 64 and
-32, its runs are short); batch 256 (64), 4 epochs. Run:
+32, its runs are short); batch 256 (64), 4 epochs. Each rate is given per wall-clock
+second and per CPU second of the process (``time.process_time``), the second being the
+fairer figure on a shared machine; the speed-up compares CPU-second rates. Run:
 
     python benchmarks/microrts_ppo.py [--steps 4096] [--sb3-steps 256]
         [--maps basesWorkers8x8,basesWorkers16x16A] [--envs 1,8]
@@ -31,7 +33,7 @@ N_STEPS = {1: 256, 8: 128}
 
 
 def gridnet_rate(map_name: str, n_envs: int, steps: int) -> dict[str, float]:
-    """Steps/s of one GridnetPPO ``learn`` call and where its time went."""
+    """Steps per wall and per CPU second of one ``learn`` call; where the time went."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     agent = GridnetPPO(
@@ -61,19 +63,20 @@ def gridnet_rate(map_name: str, n_envs: int, steps: int) -> dict[str, float]:
         def _on_step(self) -> bool:
             return True
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     model.learn(total_timesteps=steps, callback=Clock())
     total = time.perf_counter() - t0
     return {
         "rate": model.num_timesteps / total,
+        "cpu_rate": model.num_timesteps / (time.process_time() - c0),
         "env": env_time[0] / total,
         "net": (rollout[0] - env_time[0]) / total,
         "update": (total - rollout[0]) / total,
     }
 
 
-def sb3_rate(map_name: str, n_envs: int, steps: int) -> float:
-    """Steps/s of stock SB3 PPO with MultiDiscrete on the single-agent env."""
+def sb3_rate(map_name: str, n_envs: int, steps: int) -> tuple[float, float]:
+    """Steps per wall and per CPU second of stock SB3 PPO (MultiDiscrete, no mask)."""
     import stable_baselines3 as sb3
     from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -95,9 +98,10 @@ def sb3_rate(map_name: str, n_envs: int, steps: int) -> float:
         device="cpu",
         verbose=0,
     )
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     model.learn(total_timesteps=steps)
-    return model.num_timesteps / (time.perf_counter() - t0)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return model.num_timesteps / wall, model.num_timesteps / cpu
 
 
 def main() -> None:
@@ -111,22 +115,21 @@ def main() -> None:
     torch.set_num_threads(1)
     print(f"load average at start: {os.getloadavg()[0]:.1f} (2 cores)")
     print(
-        "| map | envs | GridnetPPO steps/s | env / rollout net / update share "
-        "| stock SB3 MultiDiscrete steps/s | speed-up |"
+        "| map | envs | GridnetPPO steps/s (per CPU s) | env / rollout net / update "
+        "| stock SB3 MultiDiscrete steps/s (per CPU s) | speed-up |"
     )
     print("|---|---|---|---|---|---|")
     for map_name in args.maps.split(","):
         for n in (int(x) for x in args.envs.split(",")):
             g = gridnet_rate(map_name, n, args.steps)
-            s = (
-                sb3_rate(map_name, n, args.sb3_steps)
-                if args.sb3_steps
-                else float("nan")
+            nan = float("nan")
+            s, sc = (
+                sb3_rate(map_name, n, args.sb3_steps) if args.sb3_steps else (nan, nan)
             )
             print(
-                f"| {map_name} | {n} | {g['rate']:,.0f} | {g['env']:.0%} / "
-                f"{g['net']:.0%} / {g['update']:.0%} | {s:,.1f} | "
-                f"{g['rate'] / s:.1f}x |",
+                f"| {map_name} | {n} | {g['rate']:,.0f} ({g['cpu_rate']:,.0f}) | "
+                f"{g['env']:.0%} / {g['net']:.0%} / {g['update']:.0%} | "
+                f"{s:,.1f} ({sc:,.1f}) | {g['cpu_rate'] / sc:.1f}x |",
                 flush=True,
             )
     print(f"load average at end: {os.getloadavg()[0]:.1f}")
