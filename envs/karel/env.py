@@ -64,6 +64,10 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
     fixed_size: ClassVar[bool] = False
     #: Tasks that keep drawing from the task RNG during the episode (Snake).
     uses_rng_in_episode: ClassVar[bool] = False
+    #: By action code: True where :meth:`reward` is sure to give ``(0.0, False)``
+    #: (a task that scores marker changes only, for the moves and turns), so that
+    #: :meth:`play_live` may skip the call. The episodes are the same either way.
+    quiet_actions: ClassVar[tuple[bool, ...]] = (False,) * 5
 
     def __init__(
         self,
@@ -268,17 +272,23 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
         total = 0.0
         steps = 0
         stopped = False
+        quiet = self.quiet_actions
         try:
             while True:
                 if type(action) is not int or not 0 <= action < 5:
                     action = self._coerce_action(action)
                 methods[action](world)
-                reward, terminated = reward_of(world, action)
-                total += reward
                 steps += 1
-                if terminated or world.crashed:
-                    self._done = True
-                    break
+                if quiet[action]:  # reward() would say (0.0, False)
+                    if world.crashed:
+                        self._done = True
+                        break
+                else:
+                    reward, terminated = reward_of(world, action)
+                    total += reward
+                    if terminated or world.crashed:
+                        self._done = True
+                        break
                 action = respond(obs)
         except StopIteration:
             stopped = True

@@ -55,6 +55,8 @@ class CollectAllMarkers:
     """
 
     params: dict[str, Any]
+    #: Moves and turns change no marker: their reward is (0.0, False).
+    quiet_actions = (True, True, True, False, False)
 
     def start_episode(self, world: KarelWorld) -> None:
         """Remember the marker count to score each pick."""

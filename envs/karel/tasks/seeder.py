@@ -44,6 +44,9 @@ class SeederEnv(KarelEnv):
     """
 
     task_name = "Seeder"
+    #: A move or turn changes no marker, and no cell holds two while the episode
+    #: lasts (that ends it), so their reward is (0.0, False).
+    quiet_actions = (True, True, True, False, False)
 
     def initial_state(
         self, rng: np.random.RandomState, height: int, width: int

@@ -42,11 +42,12 @@ def test_live_steps_match_reset_and_step(env_id, crashable):
 
 
 @pytest.mark.parametrize("env_id", KAREL_IDS)
-def test_play_live_equals_stepping_a_script(env_id):
-    """play_live's return, steps and 'stopped' agree with stepping the same actions."""
-    env = gym.make(env_id).unwrapped
-    for seed in range(3):
-        script = _actions(seed + 10, 40)
+@pytest.mark.parametrize("crashable", [True, False])
+def test_play_live_equals_stepping_a_script(env_id, crashable):
+    """play_live (which skips a task's quiet_actions rewards) agrees with step()."""
+    env = gym.make(env_id, crashable=crashable).unwrapped
+    for seed in range(4):
+        script = _actions(seed + 10, 80)
         env.reset(seed=seed)
         total, steps, ended = 0.0, 0, False
         for action in script:
