@@ -90,10 +90,14 @@ class GridnetPolicy:
                 f"invalid_action_mask), got {type(observation).__name__}"
             )
         planes = np.asarray(observation[PLANES_KEY])
-        if planes.ndim == 3 and planes.shape[0] != 6:
-            planes = planes_from_onehot(planes)
-        mask = observation.get(MASK_KEY, observation.get("invalid_action_mask"))
-        if mask is None:
+        if "invalid_action_mask" in observation:  # the env's form: one-hot planes
+            planes, mask = (
+                planes_from_onehot(planes),
+                observation["invalid_action_mask"],
+            )
+        elif MASK_KEY in observation:  # the policy's own form
+            mask = observation[MASK_KEY]
+        else:
             raise TypeError("observation has no invalid_action_mask")
         return self.act_batch(planes[None], np.asarray(mask)[None])[0]
 

@@ -17,6 +17,7 @@ from innatecoder.agents.gridnet_ppo import (  # noqa: E402
     GridnetPPO,
     GridnetVecEnv,
 )
+from innatecoder.agents.gridnet_ppo.encoding import planes_from_state  # noqa: E402
 from innatecoder.agents.gridnet_ppo.network import GridnetNet  # noqa: E402
 from innatecoder.envs import microrts  # noqa: E402
 from innatecoder.envs.microrts.engine import GameState, make_unit_type_table  # noqa: E402
@@ -108,6 +109,13 @@ def test_policy_acts_on_env_observations_and_plays_as_a_bot(tmp_path):
     loaded = GridnetPolicy.load(path, seed=4)
     policy.reset()
     assert np.array_equal(loaded.act(obs["player_0"]), policy.act(obs["player_0"]))
+    own = {
+        "planes": planes_from_state(env.state_now, 0),
+        "mask": obs["player_0"]["invalid_action_mask"],
+    }
+    policy.reset()
+    loaded.reset()
+    assert np.array_equal(policy.act(own), loaded.act(obs["player_0"]))
     bot = GridnetBot(path, seed=1)
     state = GameState.from_map(
         microrts.load_map(MAP), make_unit_type_table(2), max_cycles=300, seed=0
