@@ -99,6 +99,8 @@ def small_grid_cnn() -> type:
                 robot's cell (Karel's observation).
             features_dim: Output size.
             channels: Width of the convolutions.
+            layers: 3x3 convolutions in a row (the robot's cell sees ``2 * layers + 1``
+                cells across).
         """
 
         def __init__(
@@ -106,6 +108,7 @@ def small_grid_cnn() -> type:
             observation_space: gym.spaces.Box,
             features_dim: int = 64,
             channels: int = 16,
+            layers: int = 2,
         ) -> None:
             super().__init__(observation_space, features_dim)
             shape = observation_space.shape
@@ -114,12 +117,14 @@ def small_grid_cnn() -> type:
                     "SmallGridCNN needs (C, H, W) observations whose first 4 channels "
                     f"mark the robot's cell (Karel's), got shape {shape}"
                 )
-            self.conv = nn.Sequential(
-                nn.Conv2d(shape[0], channels, 3, padding=1),
-                nn.ReLU(),
-                nn.Conv2d(channels, channels, 3, padding=1),
-                nn.ReLU(),
-            )
+            check_positive_ints(channels=channels, layers=layers)
+            convs: list[nn.Module] = []
+            for i in range(layers):
+                convs += [
+                    nn.Conv2d(shape[0] if i == 0 else channels, channels, 3, padding=1),
+                    nn.ReLU(),
+                ]
+            self.conv = nn.Sequential(*convs)
             self.head = nn.Sequential(nn.Linear(2 * channels, features_dim), nn.ReLU())
 
         def forward(self, observations: torch.Tensor) -> torch.Tensor:
@@ -374,6 +379,8 @@ class PPO:
         gamma: Discount.
         ent_coef: Entropy bonus.
         features_dim: Output size of the features extractor.
+        conv_layers: 3x3 convolutions of the extractor (1 is faster on big grids and
+            learned Harvester about half as fast per step as 2).
         eval_interval: Training steps between curve points.
         eval_max_steps: Step cap of a curve-point episode.
         seeds: Initial states of the curve's scores.
@@ -398,6 +405,7 @@ class PPO:
         gamma: float = 0.99,
         ent_coef: float = 0.01,
         features_dim: int = 64,
+        conv_layers: int = 2,
         eval_interval: int = 10_000,
         eval_max_steps: int = 1_000,
         seeds: Iterable[int] = DEFAULT_SEEDS,
@@ -411,6 +419,7 @@ class PPO:
             batch_size=batch_size,
             n_epochs=n_epochs,
             features_dim=features_dim,
+            conv_layers=conv_layers,
             eval_interval=eval_interval,
             eval_max_steps=eval_max_steps,
         )
@@ -422,6 +431,7 @@ class PPO:
         self.gamma = gamma
         self.ent_coef = ent_coef
         self.features_dim = features_dim
+        self.conv_layers = conv_layers
         self.eval_interval = eval_interval
         self.eval_max_steps = eval_max_steps
         self.seeds = normalise_seeds(seeds)
@@ -469,7 +479,10 @@ class PPO:
             ent_coef=self.ent_coef,
             policy_kwargs={
                 "features_extractor_class": small_grid_cnn(),
-                "features_extractor_kwargs": {"features_dim": self.features_dim},
+                "features_extractor_kwargs": {
+                    "features_dim": self.features_dim,
+                    "layers": self.conv_layers,
+                },
                 "normalize_images": False,
                 "net_arch": [],  # the policy and value heads read the features
             },
