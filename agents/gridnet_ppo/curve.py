@@ -5,7 +5,7 @@ trains (resumable: the checkpoints live in ``--out``) and, every ``--every`` ste
 plays ``--games`` games of the current policy (sampled, both sides in turn) against
 each ``--eval`` bot, batched through :class:`~.vec_env.GridnetVecEnv`. ``curve.csv``
 and ``curve.png`` in ``--out`` are rewritten after each point, so a run cut short still
-leaves its curve.
+leaves its curve (``seconds`` is training time, evaluation games not counted).
 """
 
 from __future__ import annotations
@@ -116,7 +116,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         target = min(args.steps, target + args.every)
         policy = agent.learn(args.map, target, seed=args.seed)
         steps = policy.final.steps
-        row = {"steps": str(steps), "seconds": f"{policy.final.seconds:.1f}"}
+        spent = float(rows[-1]["seconds"]) if rows else 0.0
+        row = {"steps": str(steps), "seconds": f"{spent + policy.final.seconds:.1f}"}
         for b in bots:
             rate, _ = win_rate(
                 policy, args.map, b, args.games, seed=steps, decision_points=True
