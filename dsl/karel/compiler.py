@@ -310,6 +310,15 @@ _LOAD = (
     "    a = b.find(1)",
     "    if not 0 <= a < A4: _no_agent()",
 )
+# The live form reads a KarelWorld ``W`` in place of observations: ``b`` is the flat
+# view of its tensor (changed in place by each step) and the agent index comes from
+# its fields, so a step copies and scans nothing. Sent values are ignored.
+_HEADER_LIVE = "def _program(W, L, FR, LF, RT, MK, A4, HW, M16, epochs, _no_agent, WD):"
+_LOAD_LIVE = (
+    "if b is None:",
+    "    b = W._cells",
+    "    a = W.direction * HW + W.row * WD + W.col",
+)
 _PERCEPT = (
     "b[FR[a]] == 0",
     "b[LF[a]] == 0",
@@ -320,9 +329,10 @@ _PERCEPT = (
 
 
 class _Emitter:
-    def __init__(self) -> None:
+    def __init__(self, live: bool = False) -> None:
         self.lines: list[str] = []
         self.loops = 0
+        self.live = live
 
     def put(self, depth: int, *lines: str) -> None:
         pad = "    " * depth
@@ -332,7 +342,9 @@ class _Emitter:
         """Emit code leaving the condition's value in ``v``."""
         negate = node.production.name == "not"
         p = node.children[0] if negate else node
-        self.put(depth, "if n >= L: return", "n += 1", *_LOAD)
+        self.put(
+            depth, "if n >= L: return", "n += 1", *(_LOAD_LIVE if self.live else _LOAD)
+        )
         expr = _PERCEPT[p.production.value]
         self.put(depth, f"v = not ({expr})" if negate else f"v = {expr}")
 
@@ -344,7 +356,7 @@ class _Emitter:
                 depth,
                 "if n >= L: return",
                 "n += 1",
-                f"obs = yield {prod.value}",
+                f"yield {prod.value}" if self.live else f"obs = yield {prod.value}",
                 "b = None",
             )
         elif prod.sequence:
@@ -360,7 +372,7 @@ class _Emitter:
             self.put(
                 depth + 1,
                 "if not v: break",
-                "g = b[A4:]",
+                "g = b[A4:].tobytes()" if self.live else "g = b[A4:]",
                 "if g != lastg:",
                 "    if pending: epochs[lastg] = lastep",
                 "    lastep = epochs.get(g) if epochs else None",
@@ -406,10 +418,14 @@ def _nesting(node: Node) -> tuple[int, int]:
     return loops, blocks
 
 
-def source_of(program: Node) -> str:
-    """The Python source the ``source`` back end compiles (for inspection)."""
-    em = _Emitter()
-    em.put(0, _HEADER)
+def source_of(program: Node, live: bool = False) -> str:
+    """The Python source the ``source`` back end compiles (for inspection).
+
+    ``live=True`` gives the form that reads a ``KarelWorld`` in place (see
+    :func:`compile_source`).
+    """
+    em = _Emitter(live)
+    em.put(0, _HEADER_LIVE if live else _HEADER)
     em.put(
         1,
         "n = 0",
@@ -424,19 +440,26 @@ def source_of(program: Node) -> str:
     return "\n".join(em.lines) + "\n"
 
 
-def compile_source(program: Node) -> Callable[..., Generator[int, Any, None]] | None:
+def compile_source(
+    program: Node, live: bool = False
+) -> Callable[..., Generator[int, Any, None]] | None:
     """Compile to one generator function, or None when nesting is too deep for CPython.
 
-    The function takes ``(obs, L, FR, LF, RT, MK, A4, HW, M16, epochs, _no_agent)``.
+    The function takes ``(obs, L, FR, LF, RT, MK, A4, HW, M16, epochs, _no_agent)``
+    and is sent each next observation. With ``live=True`` it takes ``(world, L, ...,
+    _no_agent, width)`` instead and reads the world's own tensor between steps (the
+    env's live path), so no observation is copied or scanned; the episodes are the
+    same.
     """
     cache = program.cache()
-    if "karel.source" in cache:
-        return cache["karel.source"]
+    key = "karel.source.live" if live else "karel.source"
+    if key in cache:
+        return cache[key]
     loops, blocks = _nesting(_body(program))
     fn = None
     if loops <= _MAX_SOURCE_LOOPS and blocks <= _MAX_SOURCE_BLOCKS:
         namespace: dict[str, Any] = {}
-        exec(compile(source_of(program), "<karel program>", "exec"), namespace)
+        exec(compile(source_of(program, live), "<karel program>", "exec"), namespace)
         fn = namespace["_program"]
-    cache["karel.source"] = fn
+    cache[key] = fn
     return fn

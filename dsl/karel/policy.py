@@ -65,6 +65,8 @@ class ProgramPolicy:
         "_convert",
         "_calls_seen",
         "_source",
+        "_source_live",
+        "_sourced",
         "_vm",
         "_count",
         "_runner",
@@ -90,6 +92,8 @@ class ProgramPolicy:
         self.max_calls = max_calls
         self.backend = backend
         self._source: Any = None
+        self._source_live: Any = None
+        self._sourced = backend == "source"
         self._vm: Any = None
         self._runner: Any = None
         self._count = [0]
@@ -111,7 +115,7 @@ class ProgramPolicy:
     def reset(self) -> None:
         """Forget the running episode; the next ``act`` starts the program again."""
         self._rt = None
-        if self.backend == "auto" and self._source is None:
+        if self.backend == "auto" and not self._sourced:
             calls = self._count[0]
             self._calls_seen += calls
             self._count[0] = 0
@@ -119,7 +123,8 @@ class ProgramPolicy:
                 calls >= _SOURCE_AFTER_EPISODE_CALLS
                 or self._calls_seen >= _SOURCE_AFTER_CALLS
             ):
-                self._source = compile_source(self.program)
+                # Compiled on the next start, in the form that start needs.
+                self._sourced = True
         if self._gen is not None:
             self._gen.close()
         self._gen = None
@@ -248,12 +253,13 @@ class ProgramPolicy:
         obs = env.reset_live(seed=seed, options=options)
         self.reset()
         try:
-            action = self._start(obs)  # act()'s first step, without its checks
+            # act()'s first step, without its checks; the program reads the world
+            action = self._start(obs, env.world)
         except (StopIteration, StopProgram):
             self._finish()
             return 0.0, 0
         rt = self._rt
-        if rt is None:  # flat code or generated source: obs is sent (the same array)
+        if rt is None:  # flat code or generated source: they read the world itself
             respond = self._gen.send
         else:  # closures: the runtime holds the array already
             resume = self._gen.__next__
@@ -274,7 +280,12 @@ class ProgramPolicy:
         self._done = True
         self._gen = None
 
-    def _start(self, observation: Any) -> int | None:
+    def _start(self, observation: Any, world: Any = None) -> int | None:
+        """Start the program on its first observation; its first action.
+
+        With ``world`` (the live path: ``observation`` is that world's own tensor),
+        flat code and generated source read the world in place of each observation.
+        """
         obs = (
             observation if type(observation) is np.ndarray else np.asarray(observation)
         )
@@ -302,14 +313,45 @@ class ProgramPolicy:
         )
         if self._convert:
             obs = obs != 0
-        fn = self._source
+        fn = None
+        if self._sourced:
+            if world is None:
+                fn = self._source
+                if fn is None:
+                    fn = self._source = compile_source(self.program)
+            else:
+                fn = self._source_live
+                if fn is None:
+                    fn = self._source_live = compile_source(self.program, live=True)
         if fn is None and self._vm is not None:
-            gen = self._vm(
-                self._count, obs, self.max_calls, *self._tables, {}, _no_agent
-            )
+            if world is None:
+                gen = self._vm(
+                    self._count, obs, self.max_calls, *self._tables, {}, _no_agent
+                )
+            else:
+                gen = self._vm(
+                    self._count,
+                    obs,
+                    self.max_calls,
+                    *self._tables,
+                    {},
+                    _no_agent,
+                    world,
+                    self._geo.width,
+                )
             self._rt = None
         elif fn is not None:
-            gen = fn(obs, self.max_calls, *self._tables, {}, _no_agent)
+            if world is None:
+                gen = fn(obs, self.max_calls, *self._tables, {}, _no_agent)
+            else:
+                gen = fn(
+                    world,
+                    self.max_calls,
+                    *self._tables,
+                    {},
+                    _no_agent,
+                    self._geo.width,
+                )
             self._rt = None
         else:
             rt = self._rt = Runtime(obs, self.max_calls, self._geo)

@@ -7,7 +7,10 @@ targets and runs them in one generator loop, with the same perception tables, bu
 and exact WHILE guard as :mod:`~innatecoder.dsl.karel.compiler`, and the calling
 convention of the ``source`` back end with one more first argument, a one-item list
 that receives the number of calls made up to the latest action (``fn(counter, obs, L,
-FR, LF, RT, MK, A4, HW, M16, epochs, _no_agent)``; observations are sent in).
+FR, LF, RT, MK, A4, HW, M16, epochs, _no_agent)``; observations are sent in). On
+the env's live path two more arguments, a ``KarelWorld`` and its width, make it read
+the world's tensor in place instead (nothing sent is read), as the live ``source``
+form does.
 
 Instructions are ``(op, x, y, z)`` tuples:
 
@@ -119,6 +122,8 @@ def _run(
     M16: int,
     epochs: dict[bytes, int],
     _no_agent: Callable[[], None],
+    W: Any = None,
+    WD: int = 0,
 ) -> Generator[int, Any, None]:
     n = 0
     b: bytes | None = None
@@ -145,10 +150,14 @@ def _run(
                 return
             n += 1
             if b is None:
-                b = obs.tobytes()
-                a = b.find(1)
-                if not 0 <= a < A4:
-                    _no_agent()
+                if W is None:
+                    b = obs.tobytes()
+                    a = b.find(1)
+                    if not 0 <= a < A4:
+                        _no_agent()
+                else:  # live: the world's own tensor, read in place
+                    b = W._cells
+                    a = W.direction * HW + W.row * WD + W.col
             if x <= 2:
                 v = b[clear[x][a]] == 0
             else:
@@ -167,7 +176,7 @@ def _run(
             else:
                 pc = y
         elif op == GUARD:
-            g = b[A4:]  # type: ignore[index]
+            g = b[A4:] if W is None else b[A4:].tobytes()  # type: ignore[index]
             if g != lastg:
                 if pending:
                     epochs[lastg] = lastep  # type: ignore[index]
