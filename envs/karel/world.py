@@ -217,11 +217,24 @@ class KarelWorld:
 
     def turn_left(self) -> None:
         """Turn 90 degrees anticlockwise."""
-        self._turn(_LEFT[self.direction])
+        # _turn(_LEFT[d]) inlined: turns are a third of the actions evaluation plays
+        d = self.direction
+        cell = self.row * self.width + self.col
+        hw = self._hw
+        cells = self._cells
+        cells[d * hw + cell] = 0
+        d = self.direction = _LEFT[d]
+        cells[d * hw + cell] = 1
 
     def turn_right(self) -> None:
         """Turn 90 degrees clockwise."""
-        self._turn(_RIGHT[self.direction])
+        d = self.direction  # _turn(_RIGHT[d]) inlined, as in turn_left
+        cell = self.row * self.width + self.col
+        hw = self._hw
+        cells = self._cells
+        cells[d * hw + cell] = 0
+        d = self.direction = _RIGHT[d]
+        cells[d * hw + cell] = 1
 
     def _turn(self, new_direction: int) -> None:
         cell = self.row * self.width + self.col
