@@ -5,7 +5,8 @@ from them. This package builds the prompts (:func:`build_prompt`), talks to any
 OpenAI-compatible server (:class:`OpenAICompatibleBackend`) or runs a local model
 (:class:`LocalBackend`, grammar-constrained), records every call as JSONL
 and replays recordings offline (:class:`ReplayBackend`), and bundles a hand-written
-corpus of answers (:func:`load_corpus`) so the agents run with no model at all.
+corpus of answers (:func:`load_corpus`) so the agents run with no model at all; the
+MicroRTS counterparts are :func:`build_microrts_prompt` and :func:`load_microrts_corpus`.
 """
 
 from __future__ import annotations
@@ -33,6 +34,15 @@ from innatecoder.agents.foundation.errors import (
     ReplayError,
 )
 from innatecoder.agents.foundation.local import LocalBackend
+from innatecoder.agents.foundation.microrts_corpus import (
+    load_microrts_corpus,
+    load_microrts_corpus_recording,
+    microrts_corpus_path,
+)
+from innatecoder.agents.foundation.microrts_prompts import (
+    MICRORTS_MAPS,
+    build_microrts_prompt,
+)
 from innatecoder.agents.foundation.prompts import (
     GRAMMAR,
     GUIDELINES,
@@ -62,6 +72,7 @@ __all__ = [
     "GRAMMAR",
     "GUIDELINES",
     "LocalBackend",
+    "MICRORTS_MAPS",
     "ModelLoadError",
     "OpenAICompatibleBackend",
     "PromptRecord",
@@ -74,12 +85,16 @@ __all__ = [
     "TASKS",
     "TASK_DESCRIPTIONS",
     "VARIANTS",
+    "build_microrts_prompt",
     "build_prompt",
     "corpus_backend",
     "corpus_path",
     "generate_for_task",
     "load_corpus",
     "load_corpus_recording",
+    "load_microrts_corpus",
+    "load_microrts_corpus_recording",
+    "microrts_corpus_path",
     "program_grammar",
     "prompt_id",
     "read_recording",
