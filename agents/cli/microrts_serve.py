@@ -8,10 +8,9 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
-from pathlib import Path
 from typing import Any
 
-__all__ = ["add_serve_parser", "load_program_file"]
+__all__ = ["add_serve_parser"]
 
 
 def add_serve_parser(subparsers: Any) -> None:
@@ -83,39 +82,6 @@ def _fail(msg: str) -> int:
     return 2
 
 
-def load_program_file(path: str) -> Any:
-    """Read and parse a program file (printed form first, then the stored form).
-
-    Raises:
-        ValueError: The file cannot be read, is not UTF-8 text, or holds no program;
-            the message names the file and, for a bad program, where it went wrong.
-    """
-    from innatecoder.dsl.errors import ParseError
-    from innatecoder.dsl.microrts import parse
-    from innatecoder.dsl.microrts.stored import from_stored
-
-    p = Path(path)
-    if p.is_dir():
-        raise ValueError(f"{path}: is a folder, not a program file")
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ValueError(f"{path}: no such file") from None
-    except UnicodeDecodeError:
-        raise ValueError(f"{path}: not UTF-8 text") from None
-    except OSError as exc:
-        raise ValueError(f"{path}: cannot be read ({exc.strerror})") from None
-    if not text.strip():
-        raise ValueError(f"{path}: the file is empty")
-    try:
-        return parse(text)
-    except ParseError as exc:
-        try:
-            return from_stored(text.strip())
-        except (ParseError, ValueError):
-            raise ValueError(f"{path}: not a MicroLanguage program: {exc}") from None
-
-
 def _serve(args: argparse.Namespace) -> int:
     from innatecoder.envs.microrts.bots import make_bot
     from innatecoder.envs.microrts.bridge import BridgeServer, warm_up
@@ -130,10 +96,11 @@ def _serve(args: argparse.Namespace) -> int:
         return _fail(f"--max-clients must be at least 1, got {args.max_clients}")
     seed = args.seed
     if args.program is not None:
+        from innatecoder.agents.harness.microrts_games import read_strategy_file
         from innatecoder.dsl.microrts.interpreter import ProgramBot
 
         try:
-            program = load_program_file(args.program)
+            program = read_strategy_file(args.program)
         except ValueError as exc:
             return _fail(str(exc))
 

@@ -70,6 +70,9 @@ def parse_strategy(text: str, where: str = "strategy") -> Any:
 def read_strategy_file(path: str | os.PathLike[str]) -> Any:
     """Read the one strategy a file holds (printed or stored form).
 
+    The one reader of strategy files: ``microrts play``'s ``program:FILE`` players and
+    ``microrts serve --program`` both use it, so their errors read the same.
+
     Raises:
         ValueError: the file is missing, a folder, not UTF-8 text, empty or holds no
             valid program (the message names the file).

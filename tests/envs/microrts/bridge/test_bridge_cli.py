@@ -12,7 +12,8 @@ import textwrap
 
 import pytest
 
-from innatecoder.agents.cli.microrts_serve import add_serve_parser, load_program_file
+from innatecoder.agents.cli.microrts_serve import add_serve_parser
+from innatecoder.agents.harness.microrts_games import read_strategy_file
 from innatecoder.envs.microrts.bots import make_bot
 from innatecoder.envs.microrts.bridge import SocketAIClient, play_through
 from innatecoder.envs.microrts.engine import GameState, make_unit_type_table
@@ -40,28 +41,27 @@ def test_program_or_bot_is_required(capsys):
 @pytest.mark.parametrize(
     ("content", "message"),
     [
-        (None, "no such file"),
-        ("", "the file is empty"),
-        ("for(Unit u){ u.harvest(30) }", "not a MicroLanguage program: line 1"),
+        (None, "does not exist"),
+        ("", "is empty"),
+        ("for(Unit u){ u.harvest(30) }", "(printed form): line 1"),
+        ("S;For_S;S;C;Harvest", "(stored (;) form)"),
         (b"\xff\xfe\x00", "not UTF-8"),
+        ("folder", "is a folder"),
     ],
 )
 def test_bad_program_files_are_one_line_errors(tmp_path, capsys, content, message):
-    """A missing, empty, broken or binary program file exits 2 naming the file."""
+    """A missing, empty, broken, binary or folder --program exits 2 naming the file."""
     path = tmp_path / "strategy.txt"
-    if isinstance(content, bytes):
+    if content == "folder":
+        path.mkdir()
+    elif isinstance(content, bytes):
         path.write_bytes(content)
     elif content is not None:
         path.write_text(content)
     assert run_cli(["serve", "--program", str(path), "--port", "0"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and message in err and str(path) in err
-
-
-def test_a_folder_is_not_a_program(tmp_path):
-    """Pointing --program at a folder is a clear error."""
-    with pytest.raises(ValueError, match="is a folder"):
-        load_program_file(str(tmp_path))
+    assert "Traceback" not in err and err.count("\n") == 1
 
 
 def test_the_stored_form_is_read_too(tmp_path):
@@ -72,7 +72,7 @@ def test_the_stored_form_is_read_too(tmp_path):
     program = parse(WORKER_RUSH)
     path = tmp_path / "p.txt"
     path.write_text(to_stored(program))
-    assert load_program_file(str(path)) == program
+    assert read_strategy_file(str(path)) == program
 
 
 @pytest.mark.parametrize(
