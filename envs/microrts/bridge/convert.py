@@ -139,6 +139,17 @@ def _int(
     return value
 
 
+def _unit_ref(
+    o: Mapping[str, Any], key: str, by_id: Mapping[int, Unit], what: str
+) -> Unit:
+    """The unit whose (Java ``long``) ID is ``o[key]``; a message may name only known units."""
+    uid = _int(o, key, what, None, -(2**63), 2**63 - 1)
+    unit = by_id.get(uid)
+    if unit is None:
+        raise BridgeFormatError(f"{what}: no unit with ID {uid}")
+    return unit
+
+
 def _bool(o: Mapping[str, Any], key: str, what: str, default: bool) -> bool:
     value = o.get(key, default)
     if type(value) is not bool:
@@ -297,10 +308,7 @@ def actions_from_json(
     for i, item in enumerate(raw):
         what = f"action list[{i}]"
         o = _obj(item, what)
-        uid = _int(o, "unitID", what, None, -(2**63), 2**63 - 1)
-        unit = by_id.get(uid)
-        if unit is None:
-            raise BridgeFormatError(f"{what}: no unit with ID {uid}")
+        unit = _unit_ref(o, "unitID", by_id, what)
         out.append((unit, _action_from_obj(o.get("unitAction"), state.utt, what)))
     return out
 
@@ -439,12 +447,9 @@ def state_from_json(
     for i, raw in enumerate(_list(root, "actions", "game state")):
         what = f"game state: actions[{i}]"
         o = _obj(raw, what)
-        uid = _int(o, "ID", what, None, -(2**63), 2**63 - 1)
-        unit = by_id.get(uid)
-        if unit is None:
-            raise BridgeFormatError(f"{what}: no unit with ID {uid}")
+        unit = _unit_ref(o, "ID", by_id, what)
         if unit.player < 0:
-            raise BridgeFormatError(f"{what}: unit {uid} is a resource")
+            raise BridgeFormatError(f"{what}: unit {unit.id} is a resource")
         issued = _int(o, "time", what, None, 0, time)
         action = _action_from_obj(o.get("action"), utt, f"{what}: action")
         pending.append((unit, action, issued))
