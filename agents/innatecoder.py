@@ -12,6 +12,7 @@ from __future__ import annotations
 import random
 from collections import Counter
 from collections.abc import Iterable, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -262,15 +263,8 @@ class LISSOnline(MixedNeighbourhoodAgent):
         self.pool.add([program])
         r = self.option_report
         if r is not None:
-            self.option_report = OptionSetReport(
-                r.source,
-                r.answers,
-                r.parsed,
-                r.rejected,
-                r.reject_reasons,
-                r.distinct + 1,
-                r.kept + 1,
-                len(self.pool),
+            self.option_report = replace(
+                r, distinct=r.distinct + 1, kept=r.kept + 1, options=len(self.pool)
             )
 
 

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import random
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any
 
 from innatecoder.agents.callbacks import CallbackLike
@@ -270,16 +271,7 @@ class _MixedAgent(SelfPlaySHC):
     def _report(self, kept: int) -> None:
         r = self.option_report
         if r is not None:
-            self.option_report = OptionSetReport(
-                r.source,
-                r.answers,
-                r.parsed,
-                r.rejected,
-                r.reject_reasons,
-                r.distinct,
-                kept,
-                len(self.library or ()),
-            )
+            self.option_report = replace(r, kept=kept, options=len(self.library or ()))
 
 
 class InnateCoderRTS(_MixedAgent):
