@@ -22,8 +22,11 @@ __all__ = [
     "add_param_arguments",
     "add_compare_parser",
     "add_run_parser",
+    "add_sweep_options",
     "agent_specs",
     "read_program_file",
+    "sweep_failure",
+    "sweep_with_args",
 ]
 
 #: Agents that take the model's programs (``programs=``) from ``--options-file``.
@@ -242,21 +245,57 @@ def add_compare_parser(karel_subparsers: Any) -> argparse.ArgumentParser:
     )
     _add_common(p)
     p.add_argument(
-        "--workers", type=int, default=1, help="worker processes (default 1)"
-    )
-    p.add_argument("--out", required=True, help="output folder DIR")
-    p.add_argument(
         "--x-axis",
         default="evaluations",
         help="plot x axes, comma-separated: evaluations, episodes (default evaluations)",
     )
+    add_sweep_options(p)
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.set_defaults(handler=_compare)
+    return p
+
+
+def add_sweep_options(p: argparse.ArgumentParser) -> None:
+    """``--workers``, ``--out``, ``--executor``, ``--address``: where and how a sweep runs.
+
+    Shared by ``karel compare`` and ``microrts compare`` so both read them alike.
+    """
+    p.add_argument(
+        "--workers", type=int, default=1, help="worker processes (default 1)"
+    )
+    p.add_argument("--out", required=True, help="output folder DIR")
     p.add_argument("--executor", choices=("process", "ray"), default="process")
     p.add_argument(
         "--address", default=None, help="Ray cluster address (with --executor ray)"
     )
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
-    p.set_defaults(handler=_compare)
-    return p
+
+
+def sweep_with_args(runs: Sequence[Any], args: argparse.Namespace) -> Any:
+    """Run a sweep's ``runs`` with the options of :func:`add_sweep_options`."""
+    from innatecoder.agents.harness.sweep import run_sweep
+
+    return run_sweep(
+        runs,
+        workers=args.workers,
+        executor=args.executor,
+        address=args.address,
+        progress=not args.no_progress,
+    )
+
+
+def sweep_failure(exc: BaseException) -> int:
+    """Print why a sweep command failed, in one line; return its exit status.
+
+    ``SweepInterrupted``: 130 (128 + SIGINT, the shell's code for a Ctrl-C);
+    ``SweepError``: 1; anything else (bad input: ``ValueError``, ``TypeError``): 2.
+    """
+    from innatecoder.agents.harness.sweep import SweepError, SweepInterrupted
+
+    if isinstance(exc, SweepInterrupted):
+        print(exc, file=sys.stderr)
+        return 130
+    print(f"error: {exc}", file=sys.stderr)
+    return 1 if isinstance(exc, SweepError) else 2
 
 
 def _compare(args: argparse.Namespace) -> int:
@@ -266,7 +305,6 @@ def _compare(args: argparse.Namespace) -> int:
         SweepError,
         SweepInterrupted,
         plan_runs,
-        run_sweep,
     )
 
     try:
@@ -285,23 +323,10 @@ def _compare(args: argparse.Namespace) -> int:
         for spec in specs:  # bad agent settings fail here, not in every worker
             build_agent(spec)
         runs = plan_runs(tasks, specs, _seeds(args.seeds), budget, args.out)
-        result = run_sweep(
-            runs,
-            workers=args.workers,
-            executor=args.executor,
-            address=args.address,
-            progress=not args.no_progress,
-        )
+        result = sweep_with_args(runs, args)
         table, plots = write_report(args.out, axes, tasks, [s.label for s in specs])
-    except SweepInterrupted as exc:
-        print(exc, file=sys.stderr)
-        return 130  # 128 + SIGINT, the shell's code for a Ctrl-C
-    except SweepError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
-    except (ValueError, TypeError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    except (SweepInterrupted, SweepError, ValueError, TypeError) as exc:
+        return sweep_failure(exc)
     redone = f" ({len(result.redone)} redone: damaged files)" if result.redone else ""
     print(
         f"{len(result.ran)} runs done{redone}, {len(result.skipped)} already finished"

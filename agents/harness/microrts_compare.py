@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from innatecoder.agents.harness.cli import add_sweep_options
 from innatecoder.agents.harness.registry import MICRORTS_AGENTS
 
 __all__ = [
@@ -124,14 +125,7 @@ def add_microrts_compare_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="games played at which the efficiency experiment takes each policy: a "
         "count of even steps (default 8) or a list such as 25,50,100",
     )
-    p.add_argument(
-        "--workers", type=int, default=1, help="worker processes (default 1)"
-    )
-    p.add_argument("--out", required=True, help="output folder DIR")
-    p.add_argument("--executor", choices=("process", "ray"), default="process")
-    p.add_argument(
-        "--address", default=None, help="Ray cluster address (with --executor ray)"
-    )
+    add_sweep_options(p)
     p.add_argument(
         "--no-experiments",
         action="store_true",
@@ -143,7 +137,12 @@ def add_microrts_compare_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from innatecoder.agents.harness.cli import _seeds, agent_specs
+    from innatecoder.agents.harness.cli import (
+        _seeds,
+        agent_specs,
+        sweep_failure,
+        sweep_with_args,
+    )
     from innatecoder.agents.harness.microrts_report import (
         run_experiments,
         write_microrts_report,
@@ -153,7 +152,6 @@ def _compare(args: argparse.Namespace) -> int:
         SweepError,
         SweepInterrupted,
         plan_runs,
-        run_sweep,
     )
     from innatecoder.agents.types import Budget
 
@@ -184,13 +182,7 @@ def _compare(args: argparse.Namespace) -> int:
             check_env=None,
             domain="microrts",
         )
-        result = run_sweep(
-            runs,
-            workers=args.workers,
-            executor=args.executor,
-            address=args.address,
-            progress=not args.no_progress,
-        )
+        result = sweep_with_args(runs, args)
         print(f"{len(result.ran)} runs done, {len(result.skipped)} already finished")
         if args.no_experiments:
             return 0
@@ -208,21 +200,14 @@ def _compare(args: argparse.Namespace) -> int:
             for m in maps
         ]
         text, files = write_microrts_report(args.out, results)
-    except SweepInterrupted as exc:
-        print(exc, file=sys.stderr)
-        return 130
+    except (SweepInterrupted, SweepError, ValueError, TypeError) as exc:
+        return sweep_failure(exc)
     except KeyboardInterrupt:
         print(
             "interrupted: the games played so far are kept; rerun to resume",
             file=sys.stderr,
         )
         return 130
-    except SweepError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
-    except (ValueError, TypeError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
     print(text, end="")
     for path in files:
         print(f"wrote {path}")
