@@ -31,6 +31,7 @@ __all__ = [
     "check_positive_ints",
     "checkpointed_evaluations",
     "episode_budget",
+    "spent_with_pending",
     "small_grid_cnn",
 ]
 
@@ -50,6 +51,20 @@ def check_positive_ints(**values: object) -> None:
     for key, value in values.items():
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ValueError(f"{key} must be a positive int, got {value!r}")
+
+
+def spent_with_pending(monitor: RunMonitor, episodes: int, steps: int) -> bool:
+    """Whether ``monitor``'s budget is spent once a hook's unreported counts are added.
+
+    SB3 hooks report to the monitor only at curve points, so between them the
+    episodes and steps they have seen since must be counted here.
+    """
+    return monitor.budget.exhausted(
+        monitor.evaluations,
+        monitor.episodes + episodes,
+        monitor.steps + steps,
+        monitor.seconds,
+    )
 
 
 def _run_folder(root: str | Path, env_id: str, seed: int) -> Path:
@@ -298,12 +313,7 @@ class SB3Trainer:
                     n = sum(trainer.steps_of(i) for i in self.locals["infos"])
                 self.steps += n
                 self.since += len(done)
-                spent = monitor.budget.exhausted(
-                    monitor.evaluations,
-                    monitor.episodes + self.episodes,
-                    monitor.steps + self.steps,
-                    monitor.seconds,
-                )
+                spent = spent_with_pending(monitor, self.episodes, self.steps)
                 if self.since >= trainer.eval_interval or spent:
                     self.report()
                 return not monitor.exhausted()

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from innatecoder.agents.callbacks import CallbackLike, RunMonitor
-from innatecoder.agents.ppo import check_positive_ints
+from innatecoder.agents.ppo import check_positive_ints, spent_with_pending
 from innatecoder.agents.types import Budget, BudgetLike, RunInfo
 from innatecoder.envs.microrts.bots import BOTS, Bot
 from innatecoder.envs.microrts.engine import GameMap
@@ -308,12 +308,7 @@ class GridnetPPO:
                         self.episodes += 1
                         self.returns.append(float(inf["episode"]["r"]))
                         self.outcomes.append(float(inf["outcome"]))
-                spent = monitor.budget.exhausted(
-                    monitor.evaluations,
-                    monitor.episodes + self.episodes,
-                    monitor.steps + self.steps,
-                    monitor.seconds,
-                )
+                spent = spent_with_pending(monitor, self.episodes, self.steps)
                 if self.steps >= agent.eval_interval or spent:
                     self.report()
                 return not monitor.exhausted()
