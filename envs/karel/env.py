@@ -220,14 +220,8 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
                 if self.world is None
                 else "the episode has ended; call reset() first"
             )
-        if type(action) is not int or not 0 <= action < 5:
-            action = self._coerce_action(action)
+        reward, terminated = self.step_live(action)
         world = self.world
-        world.apply(action)
-        reward, terminated = self.reward(world, action)
-        if world.crashed:
-            terminated = True
-        self._done = terminated
         info = self.progress()
         info["crashed"] = world.crashed
         info["task_seed"] = self.task_seed
