@@ -20,6 +20,7 @@ __all__ = [
     "CallbackList",
     "CurveRecorder",
     "FunctionCallback",
+    "RunClock",
     "RunMonitor",
     "as_callback",
 ]
@@ -138,7 +139,31 @@ def as_callback(callback: CallbackLike) -> BaseCallback:
     )
 
 
-class RunMonitor:
+class RunClock:
+    """A run's wall clock and its ``on_start``: what every run monitor begins with.
+
+    Args:
+        callback: Anything ``as_callback`` accepts.
+        info: The run's description, passed to ``on_start``.
+    """
+
+    def __init__(self, callback: CallbackLike, info: RunInfo) -> None:
+        self.callback = as_callback(callback)
+        self.info = info
+        self._t0 = time.perf_counter()
+
+    @property
+    def seconds(self) -> float:
+        """Wall-clock seconds since ``start``."""
+        return time.perf_counter() - self._t0
+
+    def start(self) -> None:
+        """Start the clock and call ``on_start``."""
+        self._t0 = time.perf_counter()
+        self.callback.on_start(self.info)
+
+
+class RunMonitor(RunClock):
     """Spend a budget, track the best program and report every evaluation.
 
     An agent calls ``start()`` once, ``report(...)`` after each evaluation (the result says
@@ -158,9 +183,8 @@ class RunMonitor:
         info: RunInfo,
         target_return: float | None = 1.0,
     ) -> None:
+        super().__init__(callback, info)
         self.budget = budget
-        self.callback = as_callback(callback)
-        self.info = info
         self.target_return = target_return
         self.evaluations = 0
         self.episodes = 0
@@ -169,17 +193,6 @@ class RunMonitor:
         self.best_program: str | None = None
         self.best_object: object = None
         self.stopped = False
-        self._t0 = time.perf_counter()
-
-    @property
-    def seconds(self) -> float:
-        """Wall-clock seconds since ``start``."""
-        return time.perf_counter() - self._t0
-
-    def start(self) -> None:
-        """Start the clock and call ``on_start``."""
-        self._t0 = time.perf_counter()
-        self.callback.on_start(self.info)
 
     def exhausted(self) -> bool:
         """Whether the run must stop (budget spent, target reached or a callback said so)."""

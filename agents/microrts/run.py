@@ -17,11 +17,10 @@ whether the output changed.
 from __future__ import annotations
 
 import random
-import time
 from collections.abc import Callable
 from typing import Any
 
-from innatecoder.agents.callbacks import CallbackLike, as_callback
+from innatecoder.agents.callbacks import CallbackLike, RunClock
 from innatecoder.agents.types import Budget, LearningCurvePoint, RunInfo
 from innatecoder.dsl.ast import Node
 
@@ -38,7 +37,7 @@ _MAX_IDLE_STEPS = 20
 _MAX_CACHED_SCORES = 2000
 
 
-class SelfPlayMonitor:
+class SelfPlayMonitor(RunClock):
     """Spends a budget in games (or pairs, cycles, seconds) and reports curve points.
 
     Args:
@@ -55,25 +54,13 @@ class SelfPlayMonitor:
         info: RunInfo,
         counters: GameCounters,
     ) -> None:
+        super().__init__(callback, info)
         self.budget = budget
-        self.callback = as_callback(callback)
-        self.info = info
         self.counters = counters
         self.stopped = False
-        self._t0 = time.perf_counter()
         self._last_output: str | None = None
         #: The final point, once :meth:`finish` ran.
         self.last_final: LearningCurvePoint | None = None
-
-    @property
-    def seconds(self) -> float:
-        """Seconds since :meth:`start`."""
-        return time.perf_counter() - self._t0
-
-    def start(self) -> None:
-        """Start the clock; ``on_start``."""
-        self._t0 = time.perf_counter()
-        self.callback.on_start(self.info)
 
     def spent(self, budget: Budget, since: tuple[int, int, int, float]) -> bool:
         """Whether ``budget`` is spent counting from the counters ``since``."""
