@@ -86,6 +86,23 @@ def _check_agent_names(names: Sequence[str]) -> None:
         )
 
 
+def _check_corpora(specs: Sequence[Any], maps: Sequence[str]) -> None:
+    """Fail before any run when a corpus agent's corpus has no answers for a map."""
+    from innatecoder.agents.foundation.microrts_corpus import microrts_corpus_path
+    from innatecoder.agents.harness.cli import CORPUS_AGENTS
+
+    corpus_targets = {MICRORTS_AGENTS[n] for n in CORPUS_AGENTS if n in MICRORTS_AGENTS}
+    for spec in specs:
+        if spec.target not in corpus_targets or "programs" in spec.kwargs:
+            continue
+        corpus = spec.kwargs.get("corpus", "hand")
+        for m in maps:
+            try:
+                microrts_corpus_path(m, corpus)
+            except ValueError as exc:
+                raise ValueError(f"{spec.label}: {exc}") from None
+
+
 def add_microrts_compare_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Attach ``compare`` to the ``microrts`` group's sub-parsers."""
     from innatecoder.agents.harness.cli import add_param_arguments
@@ -171,6 +188,7 @@ def _compare(args: argparse.Namespace) -> int:
         checkpoints = parse_checkpoints(args.checkpoints, budget.amount)
         for spec in specs:  # bad agent settings fail here, not in every worker
             build_agent(spec)
+        _check_corpora(specs, maps)
         seeds = _seeds(args.seeds)
         runs = plan_runs(
             maps,

@@ -126,6 +126,16 @@ def test_bad_map_agent_games_and_checkpoints_are_clear_errors(tmp_path, capsys):
         assert rc == 2 and message in err, err
 
 
+def test_a_map_the_corpus_does_not_cover_fails_before_any_run(tmp_path, capsys):
+    """IC/FM on a map without corpus answers: exit 2 naming agent and map, nothing run."""
+    out = tmp_path / "nocorpus"
+    rc = _compare(out, "--map", "basesWorkers8x8", "--agents", "shc,fm")
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    assert "fm: MicroRTS corpus 'hand' has no answers for map 'basesWorkers8x8'" in err
+    assert not list(out.rglob("*.csv"))
+
+
 def test_silent_agent_fails_its_run(tmp_path, capsys):
     """A MicroRTS agent that reports no curve point fails its run with the reason."""
     rc = main(
