@@ -237,19 +237,18 @@ def _jobs(args: argparse.Namespace) -> list[tuple[str, list[dict[str, str]]]]:
 def _parse_summary(answers: list[str], *, microrts: bool = False) -> str:
     """How many programs the DSL's loader finds in ``answers`` (empty if no DSL)."""
     empty = sum(1 for answer in answers if not answer.strip())
+    # many empty answers mean max_tokens too low, or refusals (null content)
+    also = f", {empty} of them empty" if empty else ""
     if microrts:
         from innatecoder.dsl.microrts.parser import parse_answer
 
         parsed = sum(1 for answer in answers if parse_answer(answer)[0])
-        also = f", {empty} of them empty" if empty else ""
         return f" ({parsed} parse, {len(answers) - parsed} rejected{also})"
     try:
         from innatecoder.dsl.karel import load_programs
     except ImportError:  # pragma: no cover - the DSL ships with the package
         return ""
     result = load_programs(answers)
-    # many empty answers mean max_tokens too low, or refusals (null content)
-    also = f", {empty} of them empty" if empty else ""
     return f" ({len(result.programs)} programs parse, {result.rejected} rejected{also})"
 
 
