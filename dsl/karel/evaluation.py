@@ -14,7 +14,7 @@ import threading
 from collections import OrderedDict
 from collections.abc import Hashable, Iterable
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, Protocol, TypeGuard
 
 import gymnasium
 
@@ -158,6 +158,17 @@ def _resets_by_task_seed(env: gymnasium.Env) -> bool:
     return isinstance(env, KarelEnv)
 
 
+def _runs_itself(policy: Policy, max_steps: int | None) -> TypeGuard[ProgramPolicy]:
+    """Whether ``policy`` is a program whose own loop may play the episode.
+
+    Each step is a call, so a program never outlives its call budget: a step cap at
+    or above it cannot cut the episode short.
+    """
+    return isinstance(policy, ProgramPolicy) and (
+        max_steps is None or max_steps >= policy.max_calls
+    )
+
+
 def play_episode(
     policy: Policy,
     env: gymnasium.Env,
@@ -174,9 +185,7 @@ def play_episode(
     both give the same episode. ``by_task_seed`` resets a bare Karel env with
     ``options={"task_seed": seed}`` (see :func:`_resets_by_task_seed`).
     """
-    if isinstance(policy, ProgramPolicy) and (
-        max_steps is None or max_steps >= policy.max_calls
-    ):  # each step is a call: a program never outlives its call budget
+    if _runs_itself(policy, max_steps):
         if by_task_seed:
             return policy.run_episode(env, options={"task_seed": seed})
         return policy.run_episode(env, seed)
@@ -192,11 +201,8 @@ def score(
 ) -> EvaluationResult:
     """Evaluate ``policy``: one episode per seed, in ``env`` as given."""
     by_task_seed = _resets_by_task_seed(env)
-    if (
-        by_task_seed
-        and isinstance(policy, ProgramPolicy)
-        and (max_steps is None or max_steps >= policy.max_calls)
-    ):  # play_episode's first case, for all seeds at once
+    if by_task_seed and _runs_itself(policy, max_steps):
+        # play_episode's first case, for all seeds at once
         returns, steps = policy.run_episodes(env, seeds)
         return EvaluationResult(
             sum(returns) / len(returns), tuple(returns), seeds, len(seeds), steps
