@@ -21,9 +21,9 @@ no free site anywhere claims the worker and its cost but orders nothing (the ref
 builds at bogus coordinates that never complete).
 
 The goal cell of ``moveToUnit``/``moveAway`` is the end of the engine's A* search
-(the reference's ``findPathToPositionInRange2``); the engine has no public call that
-returns it, so this module uses ``engine.pathfinding._search``. For a busy unit only
-whether a goal exists matters, and a connected-component check answers that.
+(the reference's ``findPathToPositionInRange2``), which ``engine.pathfinding.astar_goal``
+returns. For a busy unit only whether a goal exists matters, and a connected-component
+check answers that.
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ from ...envs.microrts.engine import (
     Unit,
     UnitAction,
 )
-from ...envs.microrts.engine.pathfinding import _search, java_divmod
+from ...envs.microrts.engine.pathfinding import astar_goal, java_divmod
 from ..ast import Node, Path
 from .language import TARGET_POLICIES, statements
 
@@ -250,8 +250,8 @@ class _Pass:
             goal = (u.x, u.y) if self.reachable_next_to(u, target) else None
         else:
             w = state.width
-            found = _search(state, u, target.x + target.y * w, 1, None)
-            goal = None if found is None else java_divmod(found[0], w)
+            found = astar_goal(state, u, target.x + target.y * w, 1)
+            goal = None if found is None else java_divmod(found, w)
         self._goals[key] = goal
         return goal
 

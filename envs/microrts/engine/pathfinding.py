@@ -31,7 +31,13 @@ from .actions import (
 from .state import GameState, ResourceUsage
 from .units import Unit
 
-__all__ = ["AStarPathFinding", "astar_first_step", "astar_distance", "java_divmod"]
+__all__ = [
+    "AStarPathFinding",
+    "astar_first_step",
+    "astar_distance",
+    "astar_goal",
+    "java_divmod",
+]
 
 _MOVES = MOVES
 
@@ -181,6 +187,22 @@ def astar_first_step(
     if last == pos + 1:
         return _MOVES[DIRECTION_RIGHT]
     return None
+
+
+def astar_goal(
+    state: GameState,
+    unit: Unit,
+    target_pos: int,
+    range_: int = 0,
+    blocked: Blocked = None,
+) -> int | None:
+    """Cell index where the A* search toward ``target_pos`` ends; ``None`` when none.
+
+    The end of the path (Java's ``findPathToPositionInRange2``), which the DSL's
+    ``moveToUnit``/``moveAway`` need; it is the unit's own cell when it is already in range.
+    """
+    found = _search(state, unit, target_pos, range_, blocked)
+    return None if found is None else found[0]
 
 
 def astar_distance(
