@@ -227,11 +227,8 @@ def _jobs(args: argparse.Namespace) -> list[tuple[str, list[dict[str, str]]]]:
         return [(task, build_prompt(task, args.variant)) for task in _tasks(args.task)]
     from innatecoder.agents.foundation.microrts_prompts import build_microrts_prompt
 
-    jobs: list[tuple[str, list[dict[str, str]]]] = []
-    for name in args.map:
-        if name not in [j[0] for j in jobs]:
-            jobs.append((name, build_microrts_prompt(name)))
-    return jobs
+    # a repeated --map is asked once, in first-given order
+    return [(name, build_microrts_prompt(name)) for name in dict.fromkeys(args.map)]
 
 
 def _parse_summary(answers: list[str], *, microrts: bool = False) -> str:
