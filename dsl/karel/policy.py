@@ -34,6 +34,12 @@ _SOURCE_AFTER_EPISODE_CALLS = 200
 _SOURCE_AFTER_CALLS = 2000
 
 
+def _plays_live(env: Any) -> bool:
+    """Whether ``env`` is a Karel env whose live API plays its episodes (``steps_live``)."""
+    steps_live = getattr(type(env), "steps_live", None)
+    return steps_live is not None and steps_live()
+
+
 class ProgramPolicy:
     """A stateful policy that runs a Karel program once per episode.
 
@@ -169,8 +175,7 @@ class ProgramPolicy:
         observations to the compiled program directly, without ``act``'s per-step
         checks; search spends most of its time in such short episodes.
         """
-        steps_live = getattr(type(env), "steps_live", None)
-        if steps_live is not None and steps_live():
+        if _plays_live(env):
             return self._run_live(env, seed, options)
         obs, _ = env.reset(seed=seed, options=options)
         self.reset()
@@ -227,12 +232,7 @@ class ProgramPolicy:
         On a bare Karel env the episodes run back to back on its live observation,
         without the per-episode checks of :meth:`run_episode`.
         """
-        steps_live = getattr(type(env), "steps_live", None)
-        run = (
-            self._run_live
-            if steps_live is not None and steps_live()
-            else self.run_episode
-        )
+        run = self._run_live if _plays_live(env) else self.run_episode
         returns = []
         steps = 0
         for s in task_seeds:
