@@ -40,9 +40,8 @@ from .gridnet import (
     ACTION_NVEC,
     CELL_WIDTH,
     NUM_PLANES,
-    action_mask,
     decode_action,
-    encode_planes,
+    observation,
     raw_planes,
 )
 from .maps import load_map
@@ -241,18 +240,8 @@ class GameDriver:
         s = self.state
         assert s is not None
         raw = raw_planes(s)
-        obs = []
-        self.masks = []
-        for p in (0, 1):
-            m = action_mask(s, p)
-            self.masks.append(m)
-            obs.append(
-                {
-                    "planes": encode_planes(s, p, raw),
-                    "resources": np.array([s.banks[p], s.banks[1 - p]], dtype=np.int32),
-                    "invalid_action_mask": m,
-                }
-            )
+        obs = [observation(s, p, raw) for p in (0, 1)]
+        self.masks = [o["invalid_action_mask"] for o in obs]
         return obs, (snapshot(s) if self.info_state else None)
 
     def info(self, player: int, snap: GameSnapshot | None, raws: list[float]) -> dict:

@@ -48,6 +48,7 @@ __all__ = [
     "encode_planes",
     "raw_planes",
     "action_mask",
+    "observation",
     "decode_action",
     "sample_masked_action",
 ]
@@ -148,6 +149,22 @@ def action_mask(state: GameState, player: int) -> np.ndarray:
                 dx, dy = a.x - u.x, a.y - u.y
                 row[29 + (dy + _ATTACK_RADIUS) * 7 + (dx + _ATTACK_RADIUS)] = 1
     return mask
+
+
+def observation(
+    state: GameState, player: int, raw: np.ndarray | None = None
+) -> dict[str, np.ndarray]:
+    """The observation ``parallel_env`` gives ``player``: planes, banks (own first), mask.
+
+    One builder for the env and the bridge, so a served policy sees what it trained on.
+    """
+    return {
+        "planes": encode_planes(state, player, raw),
+        "resources": np.array(
+            [state.banks[player], state.banks[1 - player]], dtype=np.int32
+        ),
+        "invalid_action_mask": action_mask(state, player),
+    }
 
 
 def sample_masked_action(mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..bots.base import PlayerAction
 from ..engine import GameState
-from ..gridnet import action_mask, decode_action, encode_planes
+from ..gridnet import decode_action, observation
 from ..snapshot import GameSnapshot, snapshot
 
 __all__ = ["EnvPolicy", "EnvPolicyPlayer", "env_observation"]
@@ -43,13 +43,7 @@ class EnvPolicy(Protocol):
 
 def env_observation(state: GameState, player: int) -> dict[str, np.ndarray]:
     """The observation ``parallel_env`` gives ``player`` on ``state``."""
-    return {
-        "planes": encode_planes(state, player),
-        "resources": np.array(
-            [state.banks[player], state.banks[1 - player]], dtype=np.int32
-        ),
-        "invalid_action_mask": action_mask(state, player),
-    }
+    return observation(state, player)
 
 
 class EnvPolicyPlayer:
