@@ -85,6 +85,7 @@ def _fail(msg: str) -> int:
 def _serve(args: argparse.Namespace) -> int:
     from innatecoder.envs.microrts.bots import make_bot
     from innatecoder.envs.microrts.bridge import BridgeServer, warm_up
+    from innatecoder.envs.microrts.bridge.session import LOGGER_NAME
 
     if not 0 <= args.port <= 65535:
         return _fail(f"--port must be 0..65535, got {args.port}")
@@ -137,7 +138,7 @@ def _serve(args: argparse.Namespace) -> int:
         return _fail(f"cannot listen on {args.host}:{args.port}: {exc.strerror or exc}")
     if not args.no_warm_up:
         seconds = warm_up(factory)
-        logging.getLogger("innatecoder.bridge").info("warm-up game: %.1f s", seconds)
+        logging.getLogger(LOGGER_NAME).info("warm-up game: %.1f s", seconds)
     print(
         f"serving {what} on {server.host}:{server.port} for SocketAI (JSON language); "
         "Ctrl-C stops",
