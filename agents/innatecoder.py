@@ -19,12 +19,7 @@ import numpy as np
 
 from innatecoder.agents.program_search import HillClimbingAgent, OptionPool
 from innatecoder.agents.types import OptionSetReport
-from innatecoder.dsl.karel.search import (
-    HAND_CORPUS,
-    KarelLanguage,
-    check_corpus,
-    corpus_task,
-)
+from innatecoder.dsl.karel.search import HAND_CORPUS, corpus_task
 from innatecoder.dsl.search import SearchLanguage
 
 __all__ = [
@@ -86,12 +81,11 @@ def check_model_programs(
 
 
 def check_corpus_name(language: SearchLanguage, corpus: str) -> str:
-    """Validate a ``corpus=`` setting now (Karel: it must name a bundled corpus)."""
-    if isinstance(language, KarelLanguage):
-        return check_corpus(corpus)
-    if not isinstance(corpus, str) or not corpus:
-        raise TypeError(f"corpus must be a corpus name (a string), got {corpus!r}")
-    return corpus
+    """Validate a ``corpus=`` setting now, by the language's own rule.
+
+    IC, LISS-r and FM call it in their constructors (``SearchLanguage.check_corpus``).
+    """
+    return language.check_corpus(corpus)
 
 
 class MixedNeighbourhoodAgent(HillClimbingAgent):

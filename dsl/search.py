@@ -6,7 +6,8 @@ binding supplies parsing and printing (``load``/``key``), random programs
 (``sample``/``sample_capped``), the syntax mutation (``mutate``), typed sub-programs
 and the node replacement a semantic mutation makes (``subprograms``, ``slot_options``,
 ``replace_node``), the behaviour signature InnateCoder filters options by
-(``behaviour_states``/``tracer``), the bundled model answers (``model_answers``), and
+(``behaviour_states``/``tracer``), the bundled model answers and the names of their
+corpora (``model_answers``/``check_corpus``), and
 how a program is turned into a policy and scored (``policy``/``scorer``).
 
 Nothing here assumes an environment: a Karel evaluation is the mean return over fixed
@@ -138,6 +139,18 @@ class SearchLanguage(Protocol):
         ...
 
     # Model answers -----------------------------------------------------------------
+    def check_corpus(self, corpus: str) -> str:
+        """Return ``corpus`` if this language can read answers from it.
+
+        The agents call it in their constructors, so a bad ``corpus=`` fails before a
+        run starts rather than when the answers are first read.
+
+        Raises:
+            TypeError: ``corpus`` is not a corpus name (a non-empty string).
+            ValueError: no such corpus; the message lists what exists.
+        """
+        ...
+
     def model_answers(
         self, task: Any, corpus: str = "hand", variant: str = "more"
     ) -> tuple[list[str], str]:

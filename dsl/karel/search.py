@@ -255,6 +255,10 @@ class KarelLanguage:
         return run
 
     # Model answers -----------------------------------------------------------------
+    def check_corpus(self, corpus: str) -> str:
+        """Return ``corpus`` if it names a bundled Karel corpus (:func:`check_corpus`)."""
+        return check_corpus(corpus)
+
     def model_answers(
         self, task: Any, corpus: str = HAND_CORPUS, variant: str = "more"
     ) -> tuple[list[str], str]:

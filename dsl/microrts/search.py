@@ -265,6 +265,16 @@ class MicroLanguage:
         return trace
 
     # Model answers -----------------------------------------------------------------
+    def check_corpus(self, corpus: str) -> str:
+        """Return ``corpus`` if it is a corpus name; the corpus itself is read per map.
+
+        Whether the map has answers in it is known only when they are read
+        (:meth:`model_answers` then names the corpora there are).
+        """
+        if not isinstance(corpus, str) or not corpus:
+            raise TypeError(f"corpus must be a corpus name (a string), got {corpus!r}")
+        return corpus
+
     def model_answers(
         self, task: Any, corpus: str = "hand", variant: str = "more"
     ) -> tuple[list[str], str]:

@@ -100,6 +100,11 @@ class DigitLanguage:
     def tracer(self) -> Any:
         return lambda program, state: program[state % 3]
 
+    def check_corpus(self, corpus: str) -> str:
+        if corpus not in ("hand", "toy"):
+            raise ValueError(f"no digit corpus {corpus!r}")
+        return corpus
+
     def model_answers(
         self, task: Any, corpus: str = "hand", variant: str = "more"
     ) -> tuple[list[str], str]:
@@ -142,6 +147,17 @@ def test_model_answers_come_from_the_language():
     assert report is not None and report.source == "toy:hand/more"
     assert (report.parsed, report.rejected, report.kept) == (2, 1, 2)
     assert sorted(agent.pool.groups["digit"]) == [(0,), (9,)]
+
+
+@pytest.mark.parametrize("name", ["ic", "liss-r", "fm"])
+def test_the_language_checks_the_corpus_name(name):
+    """corpus= is checked by the language's own rule when the agent is built."""
+    agent = AGENTS[name](language=DigitLanguage(), corpus="toy")
+    assert agent.corpus == "toy"
+    with pytest.raises(ValueError, match="no digit corpus 'tiny'"):
+        AGENTS[name](language=DigitLanguage(), corpus="tiny")
+    with pytest.raises(ValueError, match="unknown corpus 'toy'"):
+        AGENTS[name](corpus="toy")  # Karel's rule: the bundled Karel corpora
 
 
 def test_karel_settings_with_another_language_are_refused():

@@ -233,3 +233,7 @@ def test_language_binding():
     assert (score.value, score.episodes) == (1.0, 2)
     answers, source = lang.model_answers("NoWhereToRun9x8")
     assert len(answers) > 50 and source == "corpus:NoWhereToRun9x8/hand"
+    assert lang.check_corpus("hand") == "hand"
+    for bad in ("", 3):
+        with pytest.raises(TypeError, match="corpus must be a corpus name"):
+            lang.check_corpus(bad)  # type: ignore[arg-type]
