@@ -2,7 +2,7 @@
 
 Core (any DSL): typed probabilistic grammars (:mod:`.grammar`), immutable trees
 (:mod:`.ast`), random sampling (:mod:`.sampling`), the reference syntax mutation
-(:mod:`.mutation`), sub-program extraction (:mod:`.subprograms`) and behaviour
+(:mod:`.mutation`), the options that fit a slot (:mod:`.subprograms`) and behaviour
 signatures (:mod:`.signatures`). Languages: :mod:`innatecoder.dsl.karel`.
 """
 
@@ -12,7 +12,7 @@ from .grammar import Grammar, Production, Slot
 from .mutation import Limits, mutate, mutate_with, within_limits
 from .sampling import grow, sample_program, sample_tree
 from .signatures import dedupe_by_behaviour, signature
-from .subprograms import extract_subprograms, options_for_slot
+from .subprograms import options_for_slot
 
 __all__ = [
     "Node",
@@ -31,7 +31,6 @@ __all__ = [
     "grow",
     "sample_tree",
     "sample_program",
-    "extract_subprograms",
     "options_for_slot",
     "signature",
     "dedupe_by_behaviour",

@@ -1,52 +1,27 @@
-"""Sub-program extraction: the raw material of options.
+"""Which sub-programs may fill a slot: the typing rule of every semantic mutation.
 
-Every sub-tree of every program, grouped by its non-terminal type and deduplicated
-by canonical string, in order of first appearance. This matches InnateCoder's option
-set (``get_all_nodes()[1:]`` of every kept program: conditions, numbers and whole
-sequence chains included).
+A language's ``subprograms`` lists the typed sub-programs of a program (the raw
+material of options); the option pools group them by type, and ask
+:func:`options_for_slot` which of them fit a slot of the grammar (of the slot's type or one
+that stands for it through unit rules, and made by no production the slot excludes).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-
 from .ast import Node
 from .grammar import Grammar, Slot
 
-__all__ = ["extract_subprograms", "options_for_slot"]
-
-
-def extract_subprograms(
-    trees: Iterable[Node], include_root: bool = False
-) -> dict[str, list[Node]]:
-    """Group every distinct sub-tree of ``trees`` by type.
-
-    Args:
-        trees: programs (or any trees).
-        include_root: also keep each whole tree (off by default, as the reference).
-
-    Returns:
-        ``{type: [sub-tree, ...]}``, each list free of duplicates.
-    """
-    groups: dict[str, list[Node]] = {}
-    seen: set[Node] = set()
-    for tree in trees:
-        if not isinstance(tree, Node):
-            raise TypeError(f"expected a Node, got {tree!r}")
-        for path, node in tree.iter_nodes():
-            if not path and not include_root:
-                continue
-            if node in seen:
-                continue
-            seen.add(node)
-            groups.setdefault(node.type, []).append(node)
-    return groups
+__all__ = ["options_for_slot"]
 
 
 def options_for_slot(
     groups: dict[str, list[Node]], grammar: Grammar, slot: Slot
 ) -> list[Node]:
-    """The extracted sub-trees that may fill ``slot`` (type and exclusions checked)."""
+    """The sub-trees of ``groups`` (``{type: [sub-tree, ...]}``) that may fill ``slot``.
+
+    Types are taken in sorted order, each group in its own order; the slot's type and
+    exclusions are checked (:meth:`Grammar.accepts`).
+    """
     out: list[Node] = []
     for symbol in sorted(grammar.symbols_under(slot.symbol)):
         out += [

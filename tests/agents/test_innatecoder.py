@@ -166,6 +166,19 @@ def test_fm_stops_at_the_budget():
     assert policy.final.evaluations == 4
 
 
+def test_option_pool_keeps_each_sub_program_once_in_first_seen_order():
+    """'distinct' files every non-root sub-tree once, by type, in first-seen order."""
+    a = parse("DEF run m( IF c( frontIsClear c) i( move i) turnLeft m)")
+    b = parse("DEF run m( turnLeft move putMarker m)")
+    pool = OptionPool(InnateCoder().language)
+    assert pool.add([a, b, a]) == len(pool) == pool.distinct
+    assert len(pool) == len({n for p in (a, b) for n in p.nodes() if n not in (a, b)})
+    actions = [n.to_leaps() for n in pool.groups["action"]]
+    assert actions == ["move", "turnLeft", "putMarker"]
+    assert "program" not in pool.groups
+    assert pool.add([b]) == 0
+
+
 def test_occurrence_weighting_keeps_repeated_sub_programs():
     """'occurrences' keeps every node (as the reference), 'distinct' each sub-program once."""
     programs = [parse("DEF run m( move move turnLeft m)"), parse("DEF run m( move m)")]

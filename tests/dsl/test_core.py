@@ -15,7 +15,6 @@ from innatecoder.dsl import (
     Production,
     Slot,
     dedupe_by_behaviour,
-    extract_subprograms,
     mutate,
     options_for_slot,
     sample_program,
@@ -122,16 +121,18 @@ def test_core_takes_no_language_defaults():
         assert parameter.default is inspect.Parameter.empty
 
 
-def test_extraction_and_behaviour_dedupe():
-    """sub-trees are grouped by type; behaviour dedupe keeps the first of equal traces."""
+def test_slot_options_and_behaviour_dedupe():
+    """a slot takes its type and the types under it; dedupe keeps the first equal trace."""
     g = toy()
     x, one = g.node("x"), g.node("one")
     a = g.node("top", g.node("add", x, one))
     b = g.node("top", g.node("add", one, x))
     c = g.node("top", g.node("neg", x))
-    groups = extract_subprograms([a, b, c])
-    assert sorted(groups) == ["atom", "expr"]
+    groups = {"atom": [x, one], "expr": [a.children[0], c.children[0]]}
     assert options_for_slot(groups, g, Slot("atom")) == [x, one]
+    assert options_for_slot(groups, g, Slot("expr")) == [x, one, *groups["expr"]]
+    no_add = Slot("expr", frozenset({"add"}))
+    assert options_for_slot(groups, g, no_add) == [x, one, c.children[0]]
     states = [0, 2]
     assert dedupe_by_behaviour([a, b, c], states, evaluate, "every_state") == [a, c]
     assert dedupe_by_behaviour([a, b, c], states, evaluate, mode="signature") == [a, c]

@@ -1,4 +1,4 @@
-"""Sampling, mutation, sub-program extraction and behaviour filtering on Karel trees."""
+"""Sampling, mutation, typed sub-programs and behaviour filtering on Karel trees."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from innatecoder.dsl import Limits, extract_subprograms, options_for_slot, within_limits
+from innatecoder.dsl import Limits, options_for_slot, within_limits
 from innatecoder.dsl.karel import (
     GRAMMAR,
     SEARCH_LIMITS,
@@ -24,6 +24,7 @@ from innatecoder.dsl.karel import (
     random_states,
     sample_program,
 )
+from innatecoder.dsl.karel.search import KarelLanguage
 
 SEEDS = st.integers(0, 2**32 - 1)
 
@@ -116,28 +117,27 @@ def test_mutation_accepts_numpy_generator_and_seed():
 @settings(max_examples=150, deadline=None)
 @given(st.lists(SEEDS, min_size=1, max_size=4))
 def test_subprograms_reparse_with_their_type(seeds):
-    """every extracted sub-program re-parses to itself and has the type it is filed under."""
-    programs = [sample_program(random.Random(s)) for s in seeds]
-    groups = extract_subprograms(programs)
-    assert "program" not in groups
-    for symbol, nodes in groups.items():
-        assert len({n.canonical() for n in nodes}) == len(nodes)  # deduplicated
-        for node in nodes:
-            assert node.type == symbol
+    """every sub-program of the option pools re-parses to itself, of its listed type."""
+    language = KarelLanguage()
+    for program in (sample_program(random.Random(s)) for s in seeds):
+        for symbol, node in language.subprograms(program):
+            assert symbol != "program" and node.type == symbol
             again = parse_fragment(node.to_leaps(), symbol)
             assert again == node and again.type == symbol
             assert parse_fragment(node.to_brace(), symbol) == node
 
 
 def test_subprograms_count_and_slots():
-    """all non-root sub-trees are kept once; options_for_slot honours the slot rules."""
+    """every non-root node is listed, in pre-order; options_for_slot honours slot rules."""
     p = parse(
         "DEF run m( IFELSE c( frontIsClear c) i( move i) ELSE e( move turnLeft e) "
         "WHILE c( not c( frontIsClear c) c) w( move w) m)"
     )
-    groups = extract_subprograms([p, p])
-    total = sum(len(v) for v in groups.values())
-    assert total == len({n for n in p.nodes()}) - 1
+    listed = list(KarelLanguage().subprograms(p))
+    assert [node for _, node in listed] == [node for path, node in p.iter_nodes()][1:]
+    groups: dict[str, list] = {}
+    for symbol, node in listed:
+        groups.setdefault(symbol, []).append(node)
     assert {n.to_leaps() for n in groups["action"]} == {"move", "turnLeft"}
     ifelse_path = (0, 0)
     assert p.at(ifelse_path).name == "IFELSE"
@@ -147,8 +147,6 @@ def test_subprograms_count_and_slots():
     }
     seq_head = GRAMMAR.by_name["SEQ"].slots[0]
     assert all(n.name != "SEQ" for n in options_for_slot(groups, GRAMMAR, seq_head))
-    with_root = extract_subprograms([p], include_root=True)
-    assert with_root["program"] == [p]
 
 
 def test_tree_sharing_hash_and_pickle():
