@@ -56,6 +56,7 @@ from innatecoder.dsl.karel import (
     sample_program,
 )
 from innatecoder.dsl.karel.evaluation import skip_inert_wrappers
+from innatecoder.dsl.karel.policy import plays_live
 from innatecoder.dsl.karel.printer import to_leaps
 
 TASKS = ("Harvester", "Seeder", "CleanHouse")
@@ -142,8 +143,7 @@ def env_only(task: str, programs: list, **make_kwargs) -> dict:
                     break
             scripts.append((seed, actions))
     env = skip_inert_wrappers(env, 10_000)  # as the Evaluator steps it
-    steps_live = getattr(type(env), "steps_live", None)
-    live = steps_live is not None and steps_live()
+    live = plays_live(env)
     t = time.process_time()
     steps = 0
     for seed, actions in scripts:

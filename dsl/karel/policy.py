@@ -20,7 +20,7 @@ from .interpreter import MAX_CALLS
 from .parser import parse
 from .vm import compile_vm
 
-__all__ = ["ProgramPolicy", "BACKENDS"]
+__all__ = ["ProgramPolicy", "BACKENDS", "plays_live"]
 
 #: Back ends ``ProgramPolicy`` accepts (``innatecoder.dsl.karel.compiler`` and ``.vm``).
 BACKENDS = ("auto", "vm", "closure", "source")
@@ -34,8 +34,13 @@ _SOURCE_AFTER_EPISODE_CALLS = 200
 _SOURCE_AFTER_CALLS = 2000
 
 
-def _plays_live(env: Any) -> bool:
-    """Whether ``env`` is a Karel env whose live API plays its episodes (``steps_live``)."""
+def plays_live(env: Any) -> bool:
+    """Whether ``env`` is a Karel env whose live API plays its episodes (``steps_live``).
+
+    The one test of whether an episode loop may use ``reset_live``/``play_live`` on
+    ``env`` instead of ``reset``/``step`` (wrappers and subclasses that override
+    ``reset`` or ``step`` answer no).
+    """
     steps_live = getattr(type(env), "steps_live", None)
     return steps_live is not None and steps_live()
 
@@ -175,7 +180,7 @@ class ProgramPolicy:
         observations to the compiled program directly, without ``act``'s per-step
         checks; search spends most of its time in such short episodes.
         """
-        if _plays_live(env):
+        if plays_live(env):
             return self._run_live(env, seed, options)
         obs, _ = env.reset(seed=seed, options=options)
         self.reset()
@@ -232,7 +237,7 @@ class ProgramPolicy:
         On a bare Karel env the episodes run back to back on its live observation,
         without the per-episode checks of :meth:`run_episode`.
         """
-        run = self._run_live if _plays_live(env) else self.run_episode
+        run = self._run_live if plays_live(env) else self.run_episode
         returns = []
         steps = 0
         for s in task_seeds:

@@ -308,3 +308,20 @@ def test_inert_wrappers_are_skipped_only_when_inert():
     assert Evaluator(custom, seeds=[0])(harvest).mean_return == pytest.approx(
         2 * Evaluator(env, seeds=[0])(harvest).mean_return
     )
+
+
+def test_plays_live_only_on_a_bare_karel_env():
+    """plays_live: a bare Karel env yes; a wrapper, an overriding subclass, no env: no."""
+    from innatecoder.dsl.karel.policy import plays_live
+    from innatecoder.envs.karel.tasks.harvester import HarvesterEnv
+
+    class DoubleHarvester(HarvesterEnv):
+        def step(self, action):
+            obs, reward, terminated, truncated, info = super().step(action)
+            return obs, 2 * reward, terminated, truncated, info
+
+    env = gymnasium.make("Karel-Harvester-v0")
+    assert plays_live(env.unwrapped) and plays_live(HarvesterEnv())
+    assert not plays_live(env)
+    assert not plays_live(DoubleHarvester())
+    assert not plays_live(object())
