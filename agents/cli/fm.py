@@ -163,6 +163,12 @@ def _make_backend(args: argparse.Namespace) -> Any:
     )
 
 
+def _check_task_or_map(args: argparse.Namespace) -> None:
+    """``fm generate`` and ``fm prompt`` ask for Karel tasks or MicroRTS maps: one kind."""
+    if bool(args.task) == bool(args.map):
+        raise ValueError("give --task (Karel) or --map (MicroRTS), not both")
+
+
 def _generate(args: argparse.Namespace) -> int:
     from innatecoder.agents.foundation import (
         BackendError,
@@ -171,8 +177,7 @@ def _generate(args: argparse.Namespace) -> int:
     )
 
     try:
-        if bool(args.task) == bool(args.map):
-            raise ValueError("give --task (Karel) or --map (MicroRTS), not both")
+        _check_task_or_map(args)
         jobs = _jobs(args)
         backend = _make_backend(args)
         # only once every argument is known good: --overwrite deletes the old file
@@ -288,10 +293,8 @@ def _show(args: argparse.Namespace) -> int:
     records = recording.select(variant=args.variant)
     if args.limit is not None:
         records = records[: args.limit]
-    try:
-        _print_records(records, as_json=args.json)
-    except BrokenPipeError:
-        return _stdout_gone()
+    # a closed pipe (``| head``) raises here: the CLI's main exits 141 quietly
+    _print_records(records, as_json=args.json)
     print(f"{len(records)} answers", file=sys.stderr)
     return 0
 
@@ -311,15 +314,6 @@ def _print_records(records: list[Any], *, as_json: bool) -> None:
         head += f", {record.timestamp})" if record.timestamp else ")"
         print(f"--- {head} ---\n{record.answer}")
     sys.stdout.flush()
-
-
-def _stdout_gone() -> int:
-    """Stop quietly when the reader of stdout has gone (``fm show ... | head``)."""
-    # point stdout at /dev/null so that the flush at exit does not fail again
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, sys.stdout.fileno())
-    os.close(devnull)
-    return 0
 
 
 def _export(args: argparse.Namespace) -> int:
@@ -363,20 +357,19 @@ def _export(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 1
-    text = "".join(f"{line}\n" for line in lines)
     if args.out:
         try:
             with open(args.out, "w", encoding="utf-8") as handle:
-                handle.write(text)
+                handle.write("".join(f"{line}\n" for line in lines))
         except OSError as exc:
             print(f"innatecoder fm export: cannot write --out: {exc}", file=sys.stderr)
             return 2
     else:
-        try:
-            sys.stdout.write(text)
-            sys.stdout.flush()
-        except BrokenPipeError:
-            return _stdout_gone()
+        # line by line, as show: one large write() into a pipe whose reader leaves
+        # returns short and raises nothing, while a later buffer flush does raise,
+        # so the CLI's main sees the closed pipe and exits 141 quietly
+        for line in lines:
+            print(line)
     return 0
 
 
@@ -384,8 +377,7 @@ def _prompt(args: argparse.Namespace) -> int:
     from innatecoder.agents.foundation import build_prompt
 
     try:
-        if bool(args.task) == bool(args.map):
-            raise ValueError("give --task (Karel) or --map (MicroRTS), not both")
+        _check_task_or_map(args)
         if args.map:
             from innatecoder.agents.foundation.microrts_prompts import (
                 build_microrts_prompt,

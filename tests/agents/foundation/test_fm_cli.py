@@ -275,21 +275,42 @@ def test_fm_show_refuses_a_file_and_corpus_together(tmp_path, capsys):
     assert "not both" in capsys.readouterr().err
 
 
-def test_fm_show_into_a_closed_pipe_ends_quietly():
-    """'fm show ... | head -1' exits without a BrokenPipeError traceback."""
+@pytest.mark.parametrize("command", ["show", "export"])
+def test_fm_output_into_a_closed_pipe_ends_quietly(command):
+    """'fm show|export ... | head -1' exits 141 like every command, no traceback."""
     import subprocess
     import sys
 
+    from innatecoder.agents.cli import EXIT_READER_GONE
+
     code = "from innatecoder.agents.cli import main; raise SystemExit(main())"
-    argv = [sys.executable, "-c", code, "fm", "show", "--corpus", "all"]
+    argv = [sys.executable, "-c", code, "fm", command, "--corpus", "all"]
     with subprocess.Popen(
         argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE
     ) as process:
-        process.stdout.readline()  # the corpus is ~300 kB: far more than a pipe holds
+        # show writes ~300 kB, export ~170 kB: far more than a pipe holds
+        process.stdout.readline()
         process.stdout.close()
         err = process.stderr.read().decode()
-        assert process.wait() == 0
+        assert process.wait() == EXIT_READER_GONE, err
     assert "Traceback" not in err and "BrokenPipe" not in err
+
+
+@pytest.mark.parametrize("command", ["generate", "prompt"])
+@pytest.mark.parametrize(
+    "choice", [[], ["--task", "Seeder", "--map", "NoWhereToRun9x8"]]
+)
+def test_fm_generate_and_prompt_want_a_task_or_a_map(command, choice, tmp_path, capsys):
+    """Neither --task nor --map, or both, is a usage error naming the two options."""
+    argv = [command, *choice]
+    out = tmp_path / "r.jsonl"
+    if command == "generate":
+        argv += ["--model", "m", "--base-url", "http://127.0.0.1:9/v1"]
+        argv += ["--out", str(out)]
+    assert run_cli(argv) == 2
+    assert not out.exists()
+    err = capsys.readouterr().err
+    assert f"fm {command}: give --task (Karel) or --map (MicroRTS), not both" in err
 
 
 def test_fm_generate_overwrite_keeps_the_file_when_arguments_are_bad(tmp_path):
