@@ -18,6 +18,7 @@ from innatecoder.agents.types import BUDGET_UNITS, Budget
 
 __all__ = [
     "CORPUS_AGENTS",
+    "KAREL_BUDGET_UNITS",
     "KAREL_TASKS",
     "add_param_arguments",
     "add_compare_parser",
@@ -34,6 +35,11 @@ _USES_PROGRAMS = {"ic", "fm"}
 
 #: Bundled agents that take a corpus (``corpus=``), which ``--corpus NAME`` sets.
 CORPUS_AGENTS: tuple[str, ...] = ("ic", "liss-r", "fm")
+
+#: ``--budget-unit`` choices of the Karel commands: every budget unit but MicroRTS's
+#: ``games`` (a Karel run plays episodes; ``microrts compare`` counts games itself,
+#: with ``--games``).
+KAREL_BUDGET_UNITS: tuple[str, ...] = tuple(u for u in BUDGET_UNITS if u != "games")
 
 
 def _first(reasons: Sequence[str], count: int = 3, width: int = 100) -> str:
@@ -187,7 +193,7 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--budget-unit",
-        choices=BUDGET_UNITS,
+        choices=KAREL_BUDGET_UNITS,
         default="evaluations",
         help="what the budget counts (default: program evaluations, the paper's axis)",
     )

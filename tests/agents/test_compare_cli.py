@@ -62,6 +62,24 @@ def test_karel_compare_bad_arguments_exit_2(tmp_path, capsys):
     assert "--seeds" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("command", ["run", "compare"])
+def test_karel_budget_units_leave_out_microrts_games(command, capsys):
+    """--budget-unit offers the Karel units; MicroRTS's 'games' is a usage error."""
+    from innatecoder.agents.harness.cli import KAREL_BUDGET_UNITS
+    from innatecoder.agents.types import BUDGET_UNITS
+
+    assert "games" in BUDGET_UNITS and "games" not in KAREL_BUDGET_UNITS
+    assert set(KAREL_BUDGET_UNITS) == set(BUDGET_UNITS) - {"games"}
+    with pytest.raises(SystemExit) as done:
+        main(["karel", command, "--budget-unit", "games"])
+    assert done.value.code == 2
+    assert "invalid choice: 'games'" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["karel", command, "--help"])
+    usage = capsys.readouterr().out
+    assert "{evaluations,episodes,steps,seconds}" in usage and "games" not in usage
+
+
 def test_karel_run_prints_the_best_program(tmp_path, capsys):
     """`karel run` learns with one agent and prints its best return and program."""
     argv = ["karel", "run", "--task", "Harvester", "--agent", "shc", "--budget", "10",
