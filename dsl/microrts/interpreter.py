@@ -21,9 +21,16 @@ no free site anywhere claims the worker and its cost but orders nothing (the ref
 builds at bogus coordinates that never complete).
 
 The goal cell of ``moveToUnit``/``moveAway`` is the end of the engine's A* search
-(the reference's ``findPathToPositionInRange2``), which ``engine.pathfinding.astar_goal``
-returns. For a busy unit only whether a goal exists matters, and a connected-component
-check answers that.
+(the reference's ``findPathToPositionInRange2``, ``engine.pathfinding.astar_goal``). The
+pass runs that same search (same tie rules, same goal) with the bots' bucket-queue
+kernel (``bots.astar_kernel.bucket_astar_goal``, compiled when numba is installed) on
+one blocked map built per pass. For a busy unit only whether a goal exists matters.
+
+A call that finds none of the player's units idle orders nothing, so it is skipped
+without running the program, unless the program draws ``Random`` or usage is recorded
+(both would see the skipped pass). Only a program that raises could tell: a valid
+program never does, and a fault injected into a command then surfaces at the next pass
+that runs.
 """
 
 from __future__ import annotations
@@ -42,6 +49,7 @@ from ...envs.microrts.bots.abstraction import (
     Move,
     Train,
 )
+from ...envs.microrts.bots.astar_kernel import bucket_astar_goal
 from ...envs.microrts.engine import (
     DIRECTION_DOWN,
     DIRECTION_LEFT,
@@ -52,7 +60,7 @@ from ...envs.microrts.engine import (
     Unit,
     UnitAction,
 )
-from ...envs.microrts.engine.pathfinding import astar_goal, java_divmod
+from ...envs.microrts.engine.pathfinding import java_divmod
 from ..ast import Node, Path
 from .language import TARGET_POLICIES, statements
 
@@ -133,7 +141,7 @@ class _Pass:
 
     __slots__ = ("bot", "state", "me", "resources", "claims", "trained", "built")
     __slots__ += ("harvesting", "attacking", "_counts", "_pool", "_targets", "_goals")
-    __slots__ += ("_labels", "_own")
+    __slots__ += ("_padded", "_own", "_sources")
 
     def __init__(self, bot: ProgramBot, state: GameState, me: int) -> None:
         self.bot = bot
@@ -149,8 +157,9 @@ class _Pass:
         self._pool: dict[int, list[Unit]] = {}
         self._targets: dict[tuple[str, int, int], Unit | None] = {}
         self._goals: dict[tuple[int, int], tuple[int, int] | None] = {}
-        self._labels: list[int] | None = None
+        self._padded: bytearray | None = None
         self._own: list[Unit] | None = None
+        self._sources: tuple[list[Unit], list[Unit]] | None = None
 
     # -- helpers ----------------------------------------------------------------------
     def count(self, player: int, type_name: str) -> int:
@@ -184,10 +193,22 @@ class _Pass:
         if policy == "Random":
             policy = TARGET_POLICIES[int(self.bot.rng.random() * len(TARGET_POLICIES))]
         key = (policy, id(u), exclude_player)
-        if key in self._targets:
-            return self._targets[key]
-        candidates = [o for o in self.pool(exclude_player) if o is not u]
-        got = self._targets[key] = _select(policy, u, candidates)
+        targets = self._targets
+        if key in targets:
+            return targets[key]
+        pool = self.pool(exclude_player)
+        if policy == "Closest":  # _select's rule, without the candidate list
+            got = None
+            best = 0
+            ux, uy = u.x, u.y
+            for o in pool:
+                if o is not u:
+                    d = abs(o.x - ux) + abs(o.y - uy)
+                    if got is None or d < best:
+                        got, best = o, d
+        else:
+            got = _select(policy, u, [o for o in pool if o is not u])
+        targets[key] = got
         return got
 
     def direction(self, name: str, u: Unit) -> int:
@@ -210,49 +231,35 @@ class _Pass:
                     best_dir, best = d, score
         return best_dir
 
-    def reachable_next_to(self, u: Unit, target: Unit) -> bool:
-        """Whether some free cell next to ``target`` is connected to ``u``'s neighbours."""
-        lab = self._labels
-        if lab is None:
-            lab = self._labels = CycleClaims(self.state).labels()
-        w, h = self.state.width, self.state.height
-        mine = {
-            lab[x + y * w]
-            for x, y in ((u.x, u.y - 1), (u.x + 1, u.y), (u.x, u.y + 1), (u.x - 1, u.y))
-            if 0 <= x < w and 0 <= y < h
-        }
-        mine.discard(0)
-        return any(
-            lab[x + y * w] in mine
-            for x, y in (
-                (target.x, target.y - 1),
-                (target.x + 1, target.y),
-                (target.x, target.y + 1),
-                (target.x - 1, target.y),
-            )
-            if 0 <= x < w and 0 <= y < h
-        )
-
     def goal_next_to(self, u: Unit, target: Unit) -> tuple[int, int] | None:
         """[LL] ``findPathToPositionInRange2``: the A* goal cell next to ``target``.
 
-        None when ``u`` is already next to it or no path exists. A busy unit gets no
-        order, so for it only whether a goal exists matters: a component check answers
-        that without the search (and its own cell stands for the goal).
+        None when ``u`` is already next to it or no path exists. The search is the
+        engine's ``astar_goal`` (range 1, no extra blocked cells) run by the bucket
+        kernel on this pass's blocked map. A busy unit gets no order, so for it only
+        whether a goal exists matters (its own cell stands for the goal).
         """
-        if abs(u.x - target.x) + abs(u.y - target.y) <= 1:
+        ux, uy, tx, ty = u.x, u.y, target.x, target.y
+        if abs(ux - tx) + abs(uy - ty) <= 1:
             return None
         key = (id(u), id(target))
-        if key in self._goals:
-            return self._goals[key]
+        goals = self._goals
+        if key in goals:
+            return goals[key]
         state = self.state
-        if u in state.assignments:
-            goal = (u.x, u.y) if self.reachable_next_to(u, target) else None
+        pb = self._padded
+        if pb is None:
+            pb = self._padded = CycleClaims(state).padded()
+        ww = state.width + 2
+        found = bucket_astar_goal(pb, ww, ux + 1 + (uy + 1) * ww, tx + 1, ty + 1, 1)
+        if found < 0:
+            goal = None
+        elif u in state.assignments:
+            goal = (ux, uy)
         else:
-            w = state.width
-            found = astar_goal(state, u, target.x + target.y * w, 1)
-            goal = None if found is None else java_divmod(found, w)
-        self._goals[key] = goal
+            y, x = divmod(found, ww)
+            goal = (x - 1, y - 1)
+        goals[key] = goal
         return goal
 
     def own_units(self) -> list[Unit]:
@@ -304,19 +311,19 @@ class _Pass:
     def harvest(self, u: Unit, n: int) -> None:
         if not u.type.can_harvest or self.harvesting >= n:
             return
-        units = self.state.units
-        resource = min(
-            (o for o in units if o.type.is_resource),
-            key=lambda o: _manhattan(o, u),
-            default=None,
-        )
-        me = self.me
-        base = min(
-            (o for o in units if o.player == me and o.type.is_stockpile),
-            key=lambda o: _manhattan(o, u),
-            default=None,
-        )
-        if resource is None or base is None:
+        sources = self._sources
+        if sources is None:
+            me = self.me
+            units = self.state.units
+            sources = self._sources = (
+                [o for o in units if o.type.is_resource],
+                [o for o in units if o.player == me and o.type.is_stockpile],
+            )
+        resource = _nearest(sources[0], u)
+        if resource is None:
+            return
+        base = _nearest(sources[1], u)
+        if base is None:
             return
         self.claims[u] = Harvest(u, resource, base)
         self.harvesting += 1
@@ -362,6 +369,18 @@ class _Pass:
 
     def pending(self, t: str) -> int:
         return self.own_count(t) + self.trained.get(t, 0) + self.built.get(t, 0)
+
+
+def _nearest(units: list[Unit], u: Unit) -> Unit | None:
+    """The first of ``units`` at the least Manhattan distance from ``u`` (min's rule)."""
+    got = None
+    best = 0
+    ux, uy = u.x, u.y
+    for o in units:
+        d = abs(o.x - ux) + abs(o.y - uy)
+        if got is None or d < best:
+            got, best = o, d
+    return got
 
 
 def _within(a: Unit, b: Unit, r: int) -> bool:
@@ -515,6 +534,29 @@ def _compile(node: Node, path: Path = (), usage: Usage | None = None) -> _Code:
                         command(p, v, *values)
 
             return run_loop_command
+        items = statements(body) if body.production.name == "S_S" else []
+        if items and all(s.type == "C" for s in items):
+            # a loop over a sequence of commands: a unit claimed by one of them skips
+            # the rest (claims only grow during a pass), as the sequence's own checks do
+            steps = []
+            for s, q in zip(
+                items, _sequence_paths((*path, 0), len(items)), strict=True
+            ):
+                step = _COMMANDS[s.production.name]
+                if usage is not None:
+                    step = _recording(step, q, usage)
+                steps.append((step, tuple(k.production.value for k in s.children)))
+            chain = tuple(steps)
+
+            def run_loop_commands(p: _Pass, u: Unit | None) -> None:
+                claims = p.claims
+                for v in p.own_units():
+                    for step, values in chain:
+                        if v in claims:
+                            break
+                        step(p, v, *values)
+
+            return run_loop_commands
         inner = _compile(body, (*path, 0), usage)
 
         def run_loop(p: _Pass, u: Unit | None) -> None:
@@ -596,6 +638,7 @@ class ProgramBot(AbstractionLayerAI):
         self.usage = usage
         self.error: Exception | None = None
         self._code = _compile(program, (), usage)
+        self._skip_busy = usage is None and not self._uses_random
 
     def reset(self, seed: int | None = None) -> None:
         """Start a game (reseed the ``Random`` policy: ``seed``, else the constructor's)."""
@@ -611,6 +654,23 @@ class ProgramBot(AbstractionLayerAI):
         except Exception as e:
             self.error = e
             raise
+
+    def get_action(
+        self, player: int, state: GameState
+    ) -> list[tuple[Unit, UnitAction]]:
+        """This cycle's orders; a call with none of the player's units idle orders nothing.
+
+        Such a call is answered without running the program when the program draws no
+        ``Random`` and no usage is recorded (see the module docstring).
+        """
+        if self._skip_busy:
+            assignments = state.assignments
+            for u in state.units:
+                if u.player == player and u not in assignments:
+                    break
+            else:
+                return []
+        return super().get_action(player, state)
 
     def needs_next_cycle(self) -> bool:
         """Nothing is kept between calls (the claim map starts empty every cycle)."""

@@ -13,7 +13,9 @@ so no neighbour needs a bounds test. They return the direction (0 up, 1 right, 2
 3 left) of the first step of the path to the first goal popped, or -1, and the map of
 cells seen: blocked cells stay nonzero and every cell reached holds 2 + the direction
 of the first step of the path that reached it first (so the goal's first step needs no
-walk back along parents).
+walk back along parents). :func:`bucket_astar_goal` runs the same search and returns
+the goal cell itself (where the engine's ``astar_goal`` ends), which the MicroLanguage
+interpreter's move commands need.
 
 The compiled loop (numba, the ``fast`` extra) gives the same answers, cell for cell;
 it is used when numba imports, unless ``INNATECODER_NO_JIT=1`` is set.
@@ -41,6 +43,7 @@ import numpy as np
 
 __all__ = [
     "bucket_astar",
+    "bucket_astar_goal",
     "bucket_astar_python",
     "bucket_astar_compiled",
     "compiled_kernel",
@@ -61,6 +64,14 @@ def bucket_astar_python(
         pty: Padded y of the target.
         sq_range: Squared goal radius.
     """
+    d, seen, _ = _search_python(pb, ww, start, ptx, pty, sq_range)
+    return d, seen
+
+
+def _search_python(
+    pb: bytearray, ww: int, start: int, ptx: int, pty: int, sq_range: int
+) -> tuple[int, bytearray, int]:
+    """The Python loop: (first step, seen map, padded goal cell or -1)."""
     seen = bytearray(pb)
     seen[start] = 1
     # The start is expanded here (it is not a goal); its children seed the codes.
@@ -95,14 +106,14 @@ def bucket_astar_python(
             while cur < nb and not buckets[cur]:
                 cur += 1
             if cur == nb:
-                return -1, seen
+                return -1, seen, -1
             bucket = buckets[cur]
         pos = bucket.pop()
         y, x = divmod(pos, ww)
         dx = x - ptx
         dy = y - pty
         if dx * dx + dy * dy <= sq_range:
-            return seen[pos] - 2, seen
+            return seen[pos] - 2, seen, pos
         if nb < cur + 3:
             buckets.append([])
             buckets.append([])
@@ -132,7 +143,8 @@ def _kernel(pb, ww, start, ptx, pty, sq_range):  # pragma: no cover - compiled
     """The same loop over arrays: one LIFO list per f level, linked through ``below``.
 
     The start is pushed first and expanded like any node, except that its children get
-    the codes 2 + direction (it is never a goal: the caller checks that).
+    the codes 2 + direction (it is never a goal: the caller checks that). Returns the
+    first step, the seen map and the goal cell (-1 and -1 when there is no path).
     """
     n = pb.shape[0]
     seen = pb.copy()
@@ -151,7 +163,7 @@ def _kernel(pb, ww, start, ptx, pty, sq_range):  # pragma: no cover - compiled
         while i < 0:
             cur += 1
             if cur > top:
-                return -1, seen
+                return -1, seen, -1
             i = heads[cur]
         heads[cur] = below[i]
         pos = cell[i]
@@ -160,7 +172,7 @@ def _kernel(pb, ww, start, ptx, pty, sq_range):  # pragma: no cover - compiled
         dx = x - ptx
         dy = y - pty
         if pos != start and dx * dx + dy * dy <= sq_range:
-            return np.int64(seen[pos]) - 2, seen
+            return np.int64(seen[pos]) - 2, seen, pos
         if top < cur + 1:
             top = cur + 1
         for d in range(4):
@@ -319,7 +331,9 @@ def bucket_astar_compiled(
             "the compiled A* needs numba (pip install 'innatecoder[fast]') and "
             "INNATECODER_NO_JIT unset"
         )
-    d, seen = kernel(np.frombuffer(pb, dtype=np.uint8), ww, start, ptx, pty, sq_range)
+    d, seen, _ = kernel(
+        np.frombuffer(pb, dtype=np.uint8), ww, start, ptx, pty, sq_range
+    )
     return int(d), seen
 
 
@@ -337,5 +351,41 @@ def bucket_astar(
             bucket_astar_compiled
             if compiled_kernel() is not None
             else bucket_astar_python
+        )
+    return impl(pb, ww, start, ptx, pty, sq_range)
+
+
+_goal_kernel: Callable[..., int] | None = None
+
+
+def _goal_compiled(
+    pb: bytearray, ww: int, start: int, ptx: int, pty: int, sq_range: int
+) -> int:
+    kernel = compiled_kernel()
+    assert kernel is not None
+    return int(
+        kernel(np.frombuffer(pb, dtype=np.uint8), ww, start, ptx, pty, sq_range)[2]
+    )
+
+
+def _goal_python(
+    pb: bytearray, ww: int, start: int, ptx: int, pty: int, sq_range: int
+) -> int:
+    return _search_python(pb, ww, start, ptx, pty, sq_range)[2]
+
+
+def bucket_astar_goal(
+    pb: bytearray, ww: int, start: int, ptx: int, pty: int, sq_range: int
+) -> int:
+    """Padded index of the goal cell the search pops first, or -1 when there is none.
+
+    The same search as :func:`bucket_astar` (compiled when numba is available), so the
+    goal is the engine's ``astar_goal`` for the blocked map ``pb`` encodes.
+    """
+    global _goal_kernel
+    impl = _goal_kernel
+    if impl is None:
+        impl = _goal_kernel = (
+            _goal_compiled if compiled_kernel() is not None else _goal_python
         )
     return impl(pb, ww, start, ptx, pty, sq_range)
