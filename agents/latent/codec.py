@@ -6,7 +6,9 @@ is read off the DSL's own :class:`~innatecoder.dsl.grammar.Grammar`: the slot on
 the stack of open slots, with the same depth and sequence caps as the DSL's sampler
 (``dsl.sampling.grow``), plus a token cap (LEAPS' 45) and a length cap that both leave
 room to close every open slot. Any sequence the mask allows therefore ends as a
-complete tree within the search limits; no second grammar is written here.
+complete tree within the search limits; no second grammar is written here. The
+batched decoder reads the same rules from tables over numbered parser states
+(``BatchDecodeState``), built from that grammar when the codec is made.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import numpy as np
 
 from innatecoder.dsl.ast import Node
 from innatecoder.dsl.grammar import Grammar, Production
+from innatecoder.dsl.karel.sampling import MAX_DEPTH, MAX_SEQUENCE, MAX_TOKENS
 
 __all__ = ["BatchDecodeState", "DecodeState", "ProgramCodec"]
 
@@ -89,10 +92,13 @@ class DecodeState:
 class BatchDecodeState:
     """Many programs decoded in step, as arrays (``DecodeState`` without the Python loop).
 
-    Row ``i`` holds program ``i``'s stack of open slots (key, parent depth, child
-    sequence count) and its token and node counts; ``limits`` and ``push`` act on a
-    set of rows at once with the same rules as ``DecodeState``, so one decoder step
-    of a whole population costs a few array operations.
+    Row ``i`` holds program ``i``'s stack of open slots, each slot as its parser state
+    (slot key, parent depth and child sequence count in one id, see
+    ``ProgramCodec.push_states``), and the tokens and nodes the program may still add
+    once its open slots are closed. ``masks`` and ``push`` act on every row at once by
+    table lookups (``ProgramCodec.mask_index``, ``push_states``) that encode the same
+    rules as ``DecodeState``, so one decoder step of a whole population costs a few
+    array operations; ``keep`` drops finished rows.
 
     Args:
         codec: The codec whose grammar and caps apply.
@@ -103,49 +109,63 @@ class BatchDecodeState:
         self.codec = codec
         # A stack never holds more slots than the nodes still allowed plus one
         # production's slots.
-        cap = codec.max_length + int(codec.n_slots.max()) + 1
-        self.keys = np.zeros((n, cap), dtype=np.int64)
-        self.depths = np.zeros((n, cap), dtype=np.int64)
-        self.child_seq = np.zeros((n, cap), dtype=np.int64)
-        self.keys[:, 0] = codec.root_key
+        self.cap = codec.max_length + codec.most_slots + 1
+        self.stack = np.zeros((n, self.cap), dtype=np.int64)  # state 0: the root
         self.size = np.ones(n, dtype=np.int64)
-        self.tokens = np.zeros(n, dtype=np.int64)
-        self.length = np.zeros(n, dtype=np.int64)
+        # DecodeState.limits' last two entries, kept up to date by push.
+        self.tokens_left = np.full(n, codec.max_tokens - 1, dtype=np.int64)
+        self.length_left = np.full(n, codec.max_length - 1, dtype=np.int64)
+        self._flat_rows = np.arange(n) * self.cap  # row starts in stack.ravel()
+
+    def __len__(self) -> int:
+        return len(self.size)
 
     @property
     def done(self) -> np.ndarray:
         """Bool per row: every slot of that program is filled."""
         return self.size == 0
 
-    def masks(self, rows: np.ndarray) -> np.ndarray:
-        """Bool masks ``(len(rows), V)`` of the productions allowed next in ``rows``."""
-        c = self.codec
-        pending = self.size[rows]
-        mask = c.slot_masks[self.keys[rows, pending - 1]]
-        tokens_left = c.max_tokens - self.tokens[rows] - pending
-        length_left = c.max_length - self.length[rows] - pending
-        mask &= c.token_cost <= tokens_left[:, None]
-        mask &= c.n_slots <= length_left[:, None]
-        return mask
+    @property
+    def length(self) -> np.ndarray:
+        """Tokens pushed so far, per row."""
+        return self.codec.max_length - self.length_left - self.size
 
-    def push(self, rows: np.ndarray, tokens: np.ndarray) -> None:
-        """Fill the top slot of each row in ``rows`` with its production in ``tokens``."""
+    def mask_ids(self) -> np.ndarray:
+        """Per row, the row of ``ProgramCodec.step_masks`` that applies next.
+
+        Every row must still be open (``done`` false).
+        """
         c = self.codec
-        top = self.size[rows] - 1
-        depth = self.depths[rows, top] + c.prod_depth[tokens]
-        parent_seq = self.child_seq[rows, top]
-        is_seq = c.prod_sequence[tokens]
-        allow_depth = (depth < c.max_depth).astype(np.int64)
-        allow_seq = (~(is_seq & (parent_seq + 1 >= c.max_sequence))).astype(np.int64)
+        top = self.stack.ravel()[self._flat_rows + self.size - 1]
+        return c.mask_index[
+            top,
+            np.minimum(self.tokens_left, c.mask_index.shape[1] - 1),
+            np.minimum(self.length_left, c.mask_index.shape[2] - 1),
+        ]
+
+    def masks(self) -> np.ndarray:
+        """Bool masks ``(rows, V)`` of the productions allowed next (open rows only)."""
+        return self.codec.step_masks[self.mask_ids()]
+
+    def push(self, tokens: np.ndarray) -> None:
+        """Fill the top slot of every row with its production in ``tokens``."""
+        c = self.codec
+        flat = self.stack.ravel()
+        top = self._flat_rows + self.size - 1
         # Every row writes all its push slots; those past its new size are unused.
-        r = rows[:, None]
-        pos = top[:, None] + np.arange(c.push_keys.shape[3])
-        self.keys[r, pos] = c.push_keys[tokens, allow_depth, allow_seq]
-        self.depths[r, pos] = depth[:, None]
-        self.child_seq[r, pos] = np.where(is_seq, parent_seq + 1, 1)[:, None]
-        self.tokens[rows] += c.prod_tokens[tokens]
-        self.length[rows] += 1
-        self.size[rows] = top + c.n_slots[tokens]
+        opened = c.push_states[tokens, flat[top]]
+        flat[top[:, None] + np.arange(c.most_slots)] = opened
+        self.size += c.n_slots[tokens] - 1
+        self.tokens_left -= c.token_cost[tokens]
+        self.length_left -= c.n_slots[tokens]
+
+    def keep(self, rows: np.ndarray) -> None:
+        """Drop every row not in ``rows`` (indices or a bool mask), keeping the order."""
+        self.stack = self.stack[rows]
+        self.size = self.size[rows]
+        self.tokens_left = self.tokens_left[rows]
+        self.length_left = self.length_left[rows]
+        self._flat_rows = np.arange(len(self.size)) * self.cap
 
 
 class ProgramCodec:
@@ -153,9 +173,10 @@ class ProgramCodec:
 
     Args:
         grammar: The DSL's grammar (``innatecoder.dsl.karel.KAREL_GRAMMAR``).
-        max_depth: Depth cap, as the DSL's sampler counts it (reference 4).
-        max_sequence: Most statements in one sequence (reference 6).
-        max_tokens: Cap on the program's LEAPS token count (reference 45).
+        max_depth: Depth cap, as the DSL's sampler counts it (Karel's search
+            limit by default, the reference's 4).
+        max_sequence: Most statements in one sequence (Karel's, 6).
+        max_tokens: Cap on the program's LEAPS token count (Karel's, 45).
         max_length: Cap on the number of tree nodes (decoder steps).
 
     Attributes:
@@ -167,9 +188,9 @@ class ProgramCodec:
     def __init__(
         self,
         grammar: Grammar,
-        max_depth: int = 4,
-        max_sequence: int = 6,
-        max_tokens: int = 45,
+        max_depth: int = MAX_DEPTH,
+        max_sequence: int = MAX_SEQUENCE,
+        max_tokens: int = MAX_TOKENS,
         max_length: int = 64,
     ) -> None:
         for name, cap in (
@@ -207,17 +228,66 @@ class ProgramCodec:
         masks.append(root)
         self.root_key = len(masks) - 1
         self.slot_masks = np.stack(masks)
-        # The same tables as arrays, for BatchDecodeState.
-        self.prod_depth = np.array([p.depth for p in prods], dtype=np.int64)
-        self.prod_tokens = np.array([p.tokens for p in prods], dtype=np.int64)
-        self.prod_sequence = np.array([p.sequence for p in prods], dtype=bool)
-        # push_keys[p, d, q, j]: the j-th slot key pushed for production p (its last
-        # slot first, so the first slot ends on top), 0 past its slots.
-        most = max(int(self.n_slots.max()), 1)
-        self.push_keys = np.zeros((self.vocab_size, 2, 2, most), np.int64)
-        for (p_index, i, d, q), key in self.key_of.items():
-            j = len(prods[p_index].slots) - 1 - i
-            self.push_keys[p_index, int(d), int(q), j] = key
+        self.most_slots = max(int(self.n_slots.max()), 1)
+        self._step_tables()
+
+    def _step_tables(self) -> None:
+        """Number the parser states of ``BatchDecodeState`` and tabulate its steps.
+
+        A parser state is an open slot as ``DecodeState`` holds it: its key, its
+        parent's depth and the sequence count its children get; the slots a
+        production opens depend on nothing else. Walking from the root slot over every
+        production each key allows numbers the reachable states (the root is 0) and
+        fills ``push_states[p, s]``: the states production ``p`` opens in state ``s``,
+        last slot first (0 past its slots). The mask of a step depends on the key, the
+        tokens left and the length left, and the last two matter only up to the
+        largest token cost and slot count: ``mask_index[s, tokens, length]`` is the
+        row of ``step_masks`` (the distinct masks) for state ``s``.
+        """
+        prods = self.grammar.productions
+        states = [(self.root_key, 0, 0)]
+        number = {states[0]: 0}
+        pushes: dict[tuple[int, int], list[int]] = {}
+        i = 0
+        while i < len(states):
+            key, depth, seq = states[i]
+            for t in np.flatnonzero(self.slot_masks[key]).tolist():
+                p = prods[t]
+                d = depth + p.depth
+                allow_depth = d < self.max_depth
+                allow_seq = not (p.sequence and seq + 1 >= self.max_sequence)
+                child_seq = seq + 1 if p.sequence else 1
+                opened = []
+                for slot in range(len(p.slots) - 1, -1, -1):
+                    s = (self.key_of[(t, slot, allow_depth, allow_seq)], d, child_seq)
+                    if s not in number:
+                        if max(d, child_seq) > self.max_length:
+                            raise ValueError(
+                                f"grammar {self.grammar.start!r}: parser states grow "
+                                "without bound (a slot at the depth or sequence cap "
+                                "still allows a production that deepens or extends)"
+                            )
+                        number[s] = len(states)
+                        states.append(s)
+                    opened.append(number[s])
+                pushes[(t, i)] = opened
+            i += 1
+        self.push_states = np.zeros(
+            (self.vocab_size, len(states), self.most_slots), np.int64
+        )
+        for (t, s), opened in pushes.items():
+            self.push_states[t, s, : len(opened)] = opened
+        keys = np.array([key for key, _, _ in states])
+        costs = np.arange(max(int(self.token_cost.max()), 0) + 1)
+        lengths = np.arange(int(self.n_slots.max()) + 1)
+        table = (
+            self.slot_masks[keys][:, None, None, :]
+            & (self.token_cost <= costs[:, None, None])
+            & (self.n_slots <= lengths[:, None])
+        )
+        flat = table.reshape(-1, self.vocab_size)
+        self.step_masks, inverse = np.unique(flat, axis=0, return_inverse=True)
+        self.mask_index = inverse.reshape(table.shape[:3])
 
     def _mask_of(self, choice: object) -> np.ndarray:
         mask = np.zeros(self.vocab_size, dtype=bool)

@@ -21,6 +21,7 @@ from torch import nn
 
 from innatecoder.agents.latent.codec import ProgramCodec
 from innatecoder.dsl.ast import Node
+from innatecoder.dsl.karel.sampling import MAX_DEPTH, MAX_SEQUENCE, MAX_TOKENS
 
 __all__ = ["VAEConfig", "ProgramVAE", "WeightsError", "load_vae", "save_vae"]
 
@@ -49,9 +50,9 @@ class VAEConfig:
     latent: int = 256
     hidden: int = 256
     embed: int = 32
-    max_depth: int = 4
-    max_sequence: int = 6
-    max_tokens: int = 45
+    max_depth: int = MAX_DEPTH
+    max_sequence: int = MAX_SEQUENCE
+    max_tokens: int = MAX_TOKENS
     max_length: int = 64
 
 
@@ -93,6 +94,10 @@ class ProgramVAE(nn.Module):
         )
         self.register_buffer(
             "n_slots", torch.from_numpy(self.codec.n_slots), persistent=False
+        )
+        # The step masks as 0/-inf rows added to the logits (BatchDecodeState).
+        self._mask_bias = np.where(self.codec.step_masks, 0.0, -np.inf).astype(
+            np.float32
         )
         self._programs: dict[tuple[int, ...], Node] = {}
         self._tables: tuple[Any, ...] | None = None
@@ -184,28 +189,31 @@ class ProgramVAE(nn.Module):
     def _decoder_tables(self) -> tuple[Any, ...]:
         """The decoder's weights in the form ``decode`` steps with, kept until they change.
 
+        ``(token_in, w_z, b_z, w_h, b_h)``: the input projection of each token (a
+        table), the latent's input projection beside ``from_z`` (one product per
+        program), and the recurrent weights beside the output layer (one product per
+        step: the hidden state that gives a step's logits also feeds the next step).
         The key is each parameter's identity and in-place version counter, so an
         optimiser step (training evaluates with ``decode``) rebuilds the tables.
         """
+        gru = self.decoder
         params = (
             self.embedding.weight,
-            *self.decoder.parameters(),
+            *gru.parameters(),
+            *self.from_z.parameters(),
             *self.out.parameters(),
         )
         key = tuple((id(p), p._version) for p in params)
         if self._tables is None or self._tables[0] != key:
             e = self.config.embed
-            gru = self.decoder
             w_ih = gru.weight_ih_l0.detach()
             self._tables = (
                 key,
                 (self.embedding.weight.detach() @ w_ih[:, :e].T).numpy(),
-                w_ih[:, e:].T.contiguous(),
-                gru.bias_ih_l0.detach().clone(),
-                gru.weight_hh_l0.detach().T.contiguous(),
-                gru.bias_hh_l0.detach().clone(),
-                self.out.weight.detach().T.contiguous(),
-                self.out.bias.detach().clone(),
+                torch.cat([w_ih[:, e:].T, self.from_z.weight.detach().T], 1),
+                torch.cat([gru.bias_ih_l0.detach(), self.from_z.bias.detach()]),
+                torch.cat([gru.weight_hh_l0.detach().T, self.out.weight.detach().T], 1),
+                torch.cat([gru.bias_hh_l0.detach(), self.out.bias.detach()]),
             )
         return self._tables[1:]
 
@@ -220,10 +228,13 @@ class ProgramVAE(nn.Module):
 
         The GRU step is written out for the whole batch: the latent's share of the
         input projection is computed once per program and the token's share is a
-        table row, so a step is one ``(B, H) x (H, 3H)`` product plus a few array
-        operations; the grammar stacks advance as arrays (``BatchDecodeState``) and
-        finished programs leave the batch. Greedy programs are those of
-        ``decode_stepwise``, the plain per-token loop over ``nn.GRU``.
+        table row, so a step is one ``(B, H) x (H, 3H + V)`` product (the next
+        step's recurrent gates and this step's logits together) plus a few in-place
+        array operations (the gates in ``nn.GRU``'s own form; torch's sigmoid and
+        numpy's tanh, the faster of each here); the grammar stacks
+        advance by table lookups (``BatchDecodeState``), each mask is added as a row
+        of 0/-inf, and finished programs leave the batch. Greedy programs are those
+        of ``decode_stepwise``, the plain per-token loop over ``nn.GRU``.
 
         Args:
             z: Latent vectors.
@@ -232,43 +243,53 @@ class ProgramVAE(nn.Module):
             generator: Torch generator for sampling.
         """
         z = self._check_latents(z)
-        token_in, w_iz, b_ih, w_hh, b_hh, w_out, b_out = self._decoder_tables()
+        token_in, w_z, b_z, w_h, b_h = self._decoder_tables()
         b, hidden = z.shape[0], self.config.hidden
-        z_in = torch.addmm(b_ih, z, w_iz).numpy()  # (B, 3H), fixed per program
-        h = torch.tanh(self.from_z(z)).numpy()
+        three = 3 * hidden
+        zz = torch.addmm(b_z, z, w_z).numpy()
+        z_in = zz[:, :three]  # the latent's input projection, fixed per program
+        h = torch.from_numpy(zz[:, three:]).tanh_().numpy()
+        gh = torch.addmm(b_h, torch.from_numpy(h), w_h).numpy()[:, :three]
         state = self.codec.new_batch(b)
         out = np.full((b, self.config.max_length), self.codec.pad, dtype=np.int64)
-        rows = np.arange(b)
+        lengths = np.zeros(b, dtype=np.int64)
+        rows = np.arange(b)  # the program of each live row
         prev = np.full(b, self.codec.bos, dtype=np.int64)
         for step in range(self.config.max_length):
-            gi = token_in[prev] + z_in
-            gh = torch.addmm(b_hh, torch.from_numpy(h), w_hh).numpy()
-            reset_update = 1.0 / (
-                1.0 + np.exp(-(gi[:, : 2 * hidden] + gh[:, : 2 * hidden]))
-            )
-            new = np.tanh(
-                gi[:, 2 * hidden :] + reset_update[:, :hidden] * gh[:, 2 * hidden :]
-            )
-            update = reset_update[:, hidden:]
-            h = (1.0 - update) * new + update * h
-            logits = torch.addmm(b_out, torch.from_numpy(h), w_out).numpy()
-            logits[~state.masks(rows)] = -np.inf
+            gi = token_in[prev]
+            gi += z_in
+            gates = gi[:, : 2 * hidden]  # reset, update = sigmoid(gi + gh)
+            gates += gh[:, : 2 * hidden]
+            torch.from_numpy(gates).sigmoid_()
+            new = gh[:, 2 * hidden :]  # tanh(gi_n + reset * gh_n)
+            new *= gates[:, :hidden]
+            new += gi[:, 2 * hidden :]
+            np.tanh(new, out=new)
+            h = h - new  # h' = new + update * (h - new)
+            h *= gates[:, hidden:]
+            h += new
+            both = torch.addmm(b_h, torch.from_numpy(h), w_h).numpy()
+            gh, logits = both[:, :three], both[:, three:]
+            logits += self._mask_bias[state.mask_ids()]
             if greedy:
                 tokens = logits.argmax(axis=1)
             else:
                 probs = torch.softmax(torch.from_numpy(logits), dim=1)
                 tokens = torch.multinomial(probs, 1, generator=generator)[:, 0].numpy()
             out[rows, step] = tokens
-            state.push(rows, tokens)
-            live = ~state.done[rows]
-            if not live.all():
-                if not live.any():
+            state.push(tokens)
+            done = state.done
+            if done.any():
+                lengths[rows[done]] = step + 1
+                if done.all():
                     break
-                rows, h, z_in, tokens = rows[live], h[live], z_in[live], tokens[live]
+                live = ~done
+                state.keep(live)
+                rows, tokens = rows[live], tokens[live]
+                h, gh, z_in = h[live], gh[live], z_in[live]
             prev = tokens
         else:  # unreachable: the length cap closes every program in time
             raise AssertionError("decoding ran past max_length")
-        lengths = state.length
         return [self.program_of(out[i, : lengths[i]].tolist()) for i in range(b)]
 
     @torch.no_grad()

@@ -75,25 +75,29 @@ def test_batch_state_masks_match_the_single_state(seed, bias):
     n = 6
     singles = [CODEC.new_state() for _ in range(n)]
     batch = CODEC.new_batch(n)
-    rows = np.arange(n)
+    rows = np.arange(n)  # the single state behind each batch row
+    lengths = {}
     for _ in range(CODEC.max_length):
-        rows = rows[~batch.done[rows]]
+        done = batch.done
+        for row, length in zip(rows[done], batch.length[done], strict=True):
+            lengths[int(row)] = int(length)
+        batch.keep(~done)
+        rows = rows[~done]
         assert [i for i in range(n) if not singles[i].done] == rows.tolist()
         if not len(rows):
             break
-        masks = batch.masks(rows)
         picks = []
-        for row, mask in zip(rows, masks, strict=True):
+        for row, mask in zip(rows, batch.masks(), strict=True):
             assert (mask == singles[row].mask()).all()
             allowed = mask.nonzero()[0]
             picks.append(
                 int(allowed[0 if rng.random() < bias else rng.randrange(len(allowed))])
             )
-        batch.push(rows, np.array(picks))
+        batch.push(np.array(picks))
         for row, t in zip(rows, picks, strict=True):
             singles[row].push(t)
-    assert batch.done.all()
-    assert batch.length.tolist() == [len(s.out) for s in singles]
+    assert len(batch) == 0
+    assert [lengths[i] for i in range(n)] == [len(s.out) for s in singles]
 
 
 def test_importing_the_latent_package_does_not_import_torch():

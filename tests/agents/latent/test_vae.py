@@ -67,6 +67,14 @@ def test_batched_decode_writes_the_stepwise_programs(vae, scale):
     assert vae.decode(z) == vae.decode_stepwise(z)
 
 
+def test_batched_decode_writes_the_stepwise_programs_of_a_cem_population(vae):
+    """Near-identical latents (a late CEM population) decode as the stepwise loop does."""
+    g = torch.Generator().manual_seed(11)
+    mean = torch.randn(vae.config.latent, generator=g)
+    z = mean + 0.1 * torch.randn(160, vae.config.latent, generator=g)
+    assert vae.decode(z) == vae.decode_stepwise(z)
+
+
 def test_a_latent_decodes_to_the_same_program_alone_or_in_a_batch(vae):
     """Batch size and company do not change a vector's program (CEM relies on it)."""
     z = torch.randn(40, vae.config.latent, generator=torch.Generator().manual_seed(8))
