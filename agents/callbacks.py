@@ -157,9 +157,18 @@ class RunClock:
         """Wall-clock seconds since ``start``."""
         return time.perf_counter() - self._t0
 
-    def start(self) -> None:
-        """Start the clock and call ``on_start``."""
-        self._t0 = time.perf_counter()
+    def start(self, offset: float = 0.0) -> None:
+        """Start the clock and call ``on_start``.
+
+        Args:
+            offset: Seconds already on the clock: a run resumed from a checkpoint goes
+                on from the time it had spent (its curve and time budget continue).
+        """
+        if isinstance(offset, bool) or not isinstance(offset, int | float):
+            raise TypeError(f"offset must be a number of seconds, got {offset!r}")
+        if not 0.0 <= offset < float("inf"):
+            raise ValueError(f"offset must be finite and >= 0 seconds, got {offset!r}")
+        self._t0 = time.perf_counter() - offset
         self.callback.on_start(self.info)
 
 

@@ -330,9 +330,7 @@ class SB3Trainer:
         hook = _Hook()
         # SB3's default logger makes an empty folder in the temp dir on every learn().
         model.set_logger(Logger(folder=None, output_formats=[]))
-        monitor.start()
-        # A resumed run's clock goes on from its checkpoint (curve and time budget).
-        monitor._t0 -= self._resumed_seconds
+        monitor.start(self._resumed_seconds)
         if not monitor.exhausted():
             model.learn(
                 total_timesteps=10**12, callback=hook, reset_num_timesteps=False
