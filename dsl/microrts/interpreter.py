@@ -82,9 +82,11 @@ _BARRACKS_UNITS = frozenset({"Light", "Heavy", "Ranged"})
 
 
 class Claimed(AbstractAction):
-    """A claim that orders nothing (no enemy to attack, no build site, a busy mover).
+    """A claim that orders nothing (no enemy to attack, no build site, a busy unit).
 
-    Busy units get no order, so for them only the claim itself matters.
+    Busy units get no order, so for them only the claim itself matters: a busy unit's
+    command claims it (with its counts and cost) without choosing a target, cell or
+    direction.
     """
 
     __slots__ = ("kind",)
@@ -218,15 +220,18 @@ class _Pass:
             d = _FIXED_DIRECTIONS[name]
             dx, dy = _OFFSETS[d]
             return d if state.free(u.x + dx, u.y + dy) else -1
-        others = [o for o in state.units if o.player == 1 - self.me]
+        others = self.pool(self.me)  # two players: the units of 1 - me
         best_dir, best = -1, 0
         for d in (DIRECTION_UP, DIRECTION_RIGHT, DIRECTION_DOWN, DIRECTION_LEFT):
             dx, dy = _OFFSETS[d]
             x, y = u.x + dx, u.y + dy
             if state.free(x, y):
-                score = min(
-                    ((o.x - x) ** 2 + (o.y - y) ** 2 for o in others), default=0
-                )
+                score = 0
+                first = True
+                for o in others:
+                    e = (o.x - x) * (o.x - x) + (o.y - y) * (o.y - y)
+                    if first or e < score:
+                        score, first = e, False
                 if best_dir == -1 or score < best:
                     best_dir, best = d, score
         return best_dir
@@ -284,7 +289,10 @@ class _Pass:
             or self.own_count(t) + self.trained.get(t, 0) >= n
         ):
             return
-        self.claims[u] = Train(u, utype, self.direction(d, u))
+        if u in self.state.assignments:  # busy: the claim and its cost, no order
+            self.claims[u] = Claimed(u, "Train")
+        else:
+            self.claims[u] = Train(u, utype, self.direction(d, u))
         self.trained[t] = self.trained.get(t, 0) + 1
         self.resources -= utype.cost
 
@@ -294,8 +302,10 @@ class _Pass:
         utype = self.state.utt[t]
         if self.resources < utype.cost or self.own_count(t) + self.built.get(t, 0) >= n:
             return
-        direction = self.direction(d, u)
-        if direction >= 0:
+        direction = -2 if u in self.state.assignments else self.direction(d, u)
+        if direction == -2:  # busy: the claim and its cost, no order
+            self.claims[u] = Claimed(u, "Build")
+        elif direction >= 0:
             dx, dy = _OFFSETS[direction]
             self.claims[u] = Build(u, utype, u.x + dx, u.y + dy)
         else:
@@ -319,20 +329,27 @@ class _Pass:
                 [o for o in units if o.type.is_resource],
                 [o for o in units if o.player == me and o.type.is_stockpile],
             )
-        resource = _nearest(sources[0], u)
-        if resource is None:
+        if not (sources[0] and sources[1]):
             return
-        base = _nearest(sources[1], u)
-        if base is None:
-            return
-        self.claims[u] = Harvest(u, resource, base)
+        if u in self.state.assignments:  # busy: only the claim counts
+            self.claims[u] = Claimed(u, "Harvest")
+        else:
+            resource = _nearest(sources[0], u)
+            base = _nearest(sources[1], u)
+            self.claims[u] = Harvest(u, resource, base)  # type: ignore[arg-type]
         self.harvesting += 1
 
     def attack(self, u: Unit, op: str) -> None:
         if not u.type.can_attack:
             return
-        target = self.target(op, u, self.me)
-        self.claims[u] = Claimed(u, "Attack") if target is None else Attack(u, target)
+        if op != "Random" and u in self.state.assignments:
+            # busy: claimed whether or not there is a target (Random still draws)
+            self.claims[u] = Claimed(u, "Attack")
+        else:
+            target = self.target(op, u, self.me)
+            self.claims[u] = (
+                Claimed(u, "Attack") if target is None else Attack(u, target)
+            )
         self.attacking += 1
 
     def idle(self, u: Unit) -> None:
@@ -395,6 +412,21 @@ _COMMANDS: dict[str, Callable[..., None]] = {
     "Idle": _Pass.idle,
     "MoveToUnit": _Pass.move_to_unit,
     "MoveAway": _Pass.move_away,
+}
+#: Each command's first guard, which reads only the unit's type and the arguments: a
+#: unit it rejects is left unclaimed with nothing else read or changed, so loops test it
+#: once per unit type instead of calling the command.
+_APPLIES: dict[str, Callable[..., bool]] = {
+    "Train": lambda ut, t, d, n: (
+        (ut.name == "Base" and t == "Worker")
+        or (ut.name == "Barracks" and t in _BARRACKS_UNITS)
+    ),
+    "Build": lambda ut, t, d, n: ut.name == "Worker" and t in ("Base", "Barracks"),
+    "Harvest": lambda ut, n: ut.can_harvest,
+    "Attack": lambda ut, op: ut.can_attack,
+    "Idle": lambda ut: ut.can_attack,
+    "MoveToUnit": lambda ut, tp, op: ut.can_move,
+    "MoveAway": lambda ut: ut.can_move,
 }
 _PLAYER_TESTS: dict[str, Callable[..., bool]] = {
     "HasNumberOfUnits": lambda p, t, n: p.pending(t) >= n,
@@ -526,11 +558,17 @@ def _compile(node: Node, path: Path = (), usage: Usage | None = None) -> _Code:
             if usage is not None:
                 command = _recording(command, (*path, 0), usage)
             values = tuple(k.production.value for k in body.children)
+            applies = _APPLIES[body.production.name]
+            fits: dict[object, bool] = {}
 
             def run_loop_command(p: _Pass, u: Unit | None) -> None:
                 claims = p.claims
                 for v in p.own_units():
-                    if v not in claims:
+                    vt = v.type
+                    ok = fits.get(vt)
+                    if ok is None:
+                        ok = fits[vt] = applies(vt, *values)
+                    if ok and v not in claims:
                         command(p, v, *values)
 
             return run_loop_command
@@ -542,19 +580,26 @@ def _compile(node: Node, path: Path = (), usage: Usage | None = None) -> _Code:
             for s, q in zip(
                 items, _sequence_paths((*path, 0), len(items)), strict=True
             ):
-                step = _COMMANDS[s.production.name]
+                name = s.production.name
+                step = _COMMANDS[name]
                 if usage is not None:
                     step = _recording(step, q, usage)
-                steps.append((step, tuple(k.production.value for k in s.children)))
+                values = tuple(k.production.value for k in s.children)
+                steps.append((step, values, _APPLIES[name], {}))
             chain = tuple(steps)
 
             def run_loop_commands(p: _Pass, u: Unit | None) -> None:
                 claims = p.claims
                 for v in p.own_units():
-                    for step, values in chain:
-                        if v in claims:
-                            break
-                        step(p, v, *values)
+                    vt = v.type
+                    for step, values, applies, fits in chain:
+                        ok = fits.get(vt)
+                        if ok is None:
+                            ok = fits[vt] = applies(vt, *values)
+                        if ok:
+                            if v in claims:
+                                break
+                            step(p, v, *values)
 
             return run_loop_commands
         inner = _compile(body, (*path, 0), usage)

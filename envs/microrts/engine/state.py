@@ -514,6 +514,9 @@ class GameState(ActionRules):
         The new action's claims are computed once (as in Java), so after it has been
         cancelled it can still cancel later same-cycle claims it conflicted with.
         """
+        if not cost and pos not in self._reserved:
+            # a MOVE clashes only with a pending claim on its cell, and there is none
+            return action
         player = unit.player
         bank = self.banks[player]
         now = self.time

@@ -25,6 +25,7 @@ from collections.abc import Sequence
 
 from ...engine import GameState, ResourceUsage, Unit, UnitAction, UnitType, action_usage
 from ...engine.pathfinding import java_divmod
+from ...engine.usage import action_claim
 from ..base import PARKING_DURATION, Bot, PlayerAction, fill_with_nones
 from .abstract_action import AbstractAction
 from .attack import Attack, Idle
@@ -148,12 +149,14 @@ class AbstractionLayerAI(Bot):
 
     def translate_actions(self, player: int, state: GameState) -> PlayerAction:
         """Java ``AbstractionLayerAI.translateActions`` (see the module docstring)."""
-        desires: list[tuple[Unit, UnitAction, ResourceUsage]] = []
+        # a proposal that claims no cell and no cost carries None: always consistent
+        desires: list[tuple[Unit, UnitAction, ResourceUsage | None]] = []
         ru: CycleClaims | None = None
         tried_train = False
         to_delete = []
         assignments = state.assignments
         contains = state.contains
+        width = state.width
         for aa in self.actions.values():
             u = aa.unit
             if not contains(u) or aa.completed(state):
@@ -165,9 +168,12 @@ class AbstractionLayerAI(Bot):
                     tried_train = True
                 ua = aa.execute(state, ru)
                 if ua is not None:
-                    usage = action_usage(state, u, ua)
-                    desires.append((u, ua, usage))
-                    ru.merge(usage)
+                    if action_claim(u, ua, width) == (-1, 0):
+                        desires.append((u, ua, None))
+                    else:
+                        usage = action_usage(state, u, ua)
+                        desires.append((u, ua, usage))
+                        ru.merge(usage)
         # Trains tried now are dropped by the next call (older ones were dropped above).
         self._tried_train = tried_train
         actions = self.actions
@@ -177,7 +183,9 @@ class AbstractionLayerAI(Bot):
         if desires:
             r = state.resource_usage()
             for u, ua, usage in desires:
-                if r.consistent_with(usage, state):
+                if usage is None:
+                    pa.append((u, ua))
+                elif r.consistent_with(usage, state):
                     pa.append((u, ua))
                     r.merge(usage)
         return fill_with_nones(pa, state, player, PARKING_DURATION)
