@@ -23,9 +23,10 @@ def add_parser(groups: Any) -> None:
 
     play = sub.add_parser(
         "play",
-        help="play a bot or saved strategy against another",
-        description="Play a game between two players, each a scripted bot or a saved "
-        "MicroLanguage strategy (program:FILE), with the Java rules and tie breaks, "
+        help="play a bot, saved strategy or PPO policy against another",
+        description="Play a game between two players, each a scripted bot, a saved "
+        "MicroLanguage strategy (program:FILE) or a saved GridnetPPO policy "
+        "(policy:FILE), with the Java rules and tie breaks, "
         "and print the winner (0, 1, or -1 for a draw), the length and the final units. "
         "A strategy that raises during the game loses it.",
     )
@@ -35,11 +36,14 @@ def add_parser(groups: Any) -> None:
     play.add_argument(
         "--p0",
         default="WorkerRush",
-        help="player 0 (moves first): a bot name, or program:FILE for a saved "
-        "strategy (printed or stored ; form)",
+        help="player 0 (moves first): a bot name, program:FILE for a saved "
+        "strategy (printed or stored ; form) or policy:FILE for a saved GridnetPPO "
+        "policy",
     )
     play.add_argument(
-        "--p1", default="LightRush", help="player 1: a bot name or program:FILE"
+        "--p1",
+        default="LightRush",
+        help="player 1: a bot name, program:FILE or policy:FILE",
     )
     play.add_argument("--utt-version", type=int, default=2, choices=(1, 2, 3))
     play.add_argument(
@@ -108,7 +112,11 @@ def _ending(winner: int, state: Any) -> str:
 
 
 def _play(args: argparse.Namespace) -> int:
-    from innatecoder.agents.harness.microrts_games import make_player, run_game
+    from innatecoder.agents.harness.microrts_games import (
+        make_player,
+        run_game,
+        single_thread_torch,
+    )
     from innatecoder.envs.microrts.engine import (
         GameState,
         MicroRTSError,
@@ -146,7 +154,8 @@ def _play(args: argparse.Namespace) -> int:
                 frames.append(render_frame(s, names=names))
 
     skip = not args.no_skip and not args.gif  # a GIF wants evenly spaced frames
-    result = run_game(state, bot0, bot1, skip=skip, on_cycle=hook)
+    with single_thread_torch():  # policy players: one small network call a decision
+        result = run_game(state, bot0, bot1, skip=skip, on_cycle=hook)
     units = [
         {
             "id": u.id,

@@ -17,17 +17,23 @@ def add_serve_parser(subparsers: Any) -> None:
     """Attach ``serve`` to the ``microrts`` group's sub-commands."""
     serve = subparsers.add_parser(
         "serve",
-        help="serve a program or bot to the Java engine's SocketAI (JSON language)",
+        help="serve a program, PPO policy or bot to the Java engine's SocketAI (JSON)",
         description="Listen for the Java MicroRTS engine's SocketAI (launch mode CLIENT, "
-        "serialization 2 = JSON) and play a MicroLanguage program, or one of this "
-        "engine's scripted bots, in its games. One game per connection; Ctrl-C stops. "
-        "See docs/microrts-bridge.md.",
+        "serialization 2 = JSON) and play a MicroLanguage program, a saved GridnetPPO "
+        "policy, or one of this engine's scripted bots, in its games. One game per "
+        "connection; Ctrl-C stops. See docs/microrts-bridge.md.",
     )
     which = serve.add_mutually_exclusive_group(required=True)
     which.add_argument(
         "--program",
         metavar="FILE",
         help="a MicroLanguage program (printed form, or the stored ';' form)",
+    )
+    which.add_argument(
+        "--policy",
+        metavar="FILE",
+        help="a saved GridnetPPO policy (policy.pt of a checkpoint folder, or "
+        "GridnetPolicy.save's file; needs torch)",
     )
     which.add_argument(
         "--bot",
@@ -109,6 +115,25 @@ def _serve(args: argparse.Namespace) -> int:
             return ProgramBot(program, seed=seed)
 
         what = f"program {args.program}"
+    elif args.policy is not None:
+        from innatecoder.agents.harness.microrts_games import (
+            policy_bot,
+            read_policy_file,
+        )
+
+        try:
+            policy = read_policy_file(args.policy)
+        except ValueError as exc:
+            return _fail(str(exc))
+        import torch
+
+        # One small network call per decision: more threads only wait on each other.
+        torch.set_num_threads(1)
+
+        def factory() -> object:
+            return policy_bot(policy, seed=seed)  # a copy per game
+
+        what = f"policy {args.policy}"
     else:
         try:
             make_bot(args.bot, seed=seed)

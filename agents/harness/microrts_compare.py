@@ -127,7 +127,8 @@ def add_microrts_compare_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument(
         "--agents",
         default="ic,shc,liss-o,liss-r,fm",
-        help="comma-separated: ic, shc, liss-o, liss-r, fm, module:Class or file.py:Class",
+        help="comma-separated: ic, shc, liss-o, liss-r, fm, ppo (self-play PPO "
+        "gridnet; needs torch), module:Class or file.py:Class",
     )
     p.add_argument(
         "--seeds", default="3", help="seed count N (0..N-1), range a-b or list"

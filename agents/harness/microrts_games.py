@@ -1,11 +1,14 @@
 """Games between MicroRTS players named on the command line: bots and saved strategies.
 
-A player is a scripted bot's name (``WorkerRush``, ``LightRush``, ...) or
+A player is a scripted bot's name (``WorkerRush``, ``LightRush``, ...),
 ``program:FILE``, a MicroLanguage strategy saved in a file in the printed form
 (``for(Unit u){ ... }``, tags and code fences allowed) or the reference's stored
-``;`` form (``S;For_S;...``). Games use the engine's game loop with the Java rules; a
-program that raises during a game loses that game (the reference scores it -1 in
-search; here the game is simply lost) and the game stops there.
+``;`` form (``S;For_S;...``), or ``policy:FILE``, a saved GridnetPPO policy
+(:meth:`~innatecoder.agents.gridnet_ppo.GridnetPolicy.save`; needs torch), which
+plays sampled actions seeded by the player's seed. Games use the engine's game loop
+with the Java rules; a program that raises during a game loses that game (the
+reference scores it -1 in search; here the game is simply lost) and the game stops
+there.
 
 Example:
     >>> from innatecoder.agents.harness.microrts_games import play_match, strategy_bot
@@ -18,26 +21,35 @@ Example:
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 __all__ = [
+    "POLICY_PREFIX",
     "PROGRAM_PREFIX",
     "RUSH_BOTS",
     "MatchResult",
     "parse_strategy",
+    "policy_bot",
+    "read_policy_file",
     "read_strategy_file",
     "strategy_bot",
     "make_player",
     "play_match",
     "run_game",
     "score_both_sides",
+    "single_thread_torch",
 ]
 
 #: Prefix of a player that is a strategy file.
 PROGRAM_PREFIX = "program:"
+
+#: Prefix of a player that is a saved GridnetPPO policy file.
+POLICY_PREFIX = "policy:"
 
 #: The four rush bots of the paper's tournament table.
 RUSH_BOTS: tuple[str, ...] = ("WorkerRush", "LightRush", "HeavyRush", "RangedRush")
@@ -94,6 +106,80 @@ def read_strategy_file(path: str | os.PathLike[str]) -> Any:
     return parse_strategy(text, f"program file {name!r}")
 
 
+def read_policy_file(path: str | os.PathLike[str]) -> Any:
+    """Read a saved GridnetPPO policy (a :class:`~innatecoder.agents.gridnet_ppo.GridnetPolicy`).
+
+    The one reader of policy files: ``policy:FILE`` players, the compare's PPO
+    rows and ``microrts serve --policy`` use it, so their errors read the same.
+
+    Raises:
+        ValueError: the file is missing, a folder or not a saved gridnet policy, or
+            torch is not installed (the message names the file).
+    """
+    name = str(path)
+    file = Path(path)
+    if file.is_dir():
+        raise ValueError(f"policy file {name!r} is a folder, not a file")
+    if not file.is_file():
+        raise ValueError(f"policy file {name!r} does not exist")
+    try:
+        from innatecoder.agents.gridnet_ppo.policy import GridnetPolicy
+    except ImportError as exc:
+        raise ValueError(
+            f"policy file {name!r} needs torch and stable-baselines3 to play ({exc})"
+        ) from None
+    try:
+        return GridnetPolicy.load(file)
+    except (ValueError, OSError, KeyError, RuntimeError, TypeError) as exc:
+        lines = str(exc).strip().splitlines() or [type(exc).__name__]
+        reason = lines[0] if len(lines[0]) <= 200 else lines[0][:197] + "..."
+        raise ValueError(
+            f"policy file {name!r} is not a saved GridnetPPO policy ({reason})"
+        ) from None
+
+
+def policy_bot(policy: Any, seed: int | None = None, name: str | None = None) -> Any:
+    """A :class:`~innatecoder.agents.gridnet_ppo.GridnetBot` of a policy or its file.
+
+    A file is read with :func:`read_policy_file`; a policy object is copied, so
+    bots made from one policy never share its sampling state.
+    """
+    import copy
+
+    from innatecoder.agents.gridnet_ppo.policy import GridnetBot
+
+    if isinstance(policy, str | os.PathLike):
+        policy = read_policy_file(policy)
+    else:
+        policy = copy.deepcopy(policy)
+    bot = GridnetBot(policy, seed=0 if seed is None else seed)
+    if name:
+        bot.name = name
+    return bot
+
+
+@contextmanager
+def single_thread_torch() -> Iterator[None]:
+    """Run torch on one thread inside the block (restored after).
+
+    A policy player runs one small network call per decision; torch's default of a
+    thread per core makes each call wait on its threads (measured here: a
+    policy-against-policy game on basesWorkers8x8 took 46 s with the default and 3 s
+    with one thread, on the loaded 2-core machine). A no-op when torch is not
+    loaded yet (no policy player was made), so bot and program games never import it.
+    """
+    torch = sys.modules.get("torch")
+    if torch is None:
+        yield
+        return
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
 def strategy_bot(program: Any, seed: int | None = None, name: str | None = None) -> Any:
     """A :class:`~innatecoder.dsl.microrts.ProgramBot` of a program or its text."""
     from innatecoder.dsl.microrts import ProgramBot
@@ -106,7 +192,7 @@ def strategy_bot(program: Any, seed: int | None = None, name: str | None = None)
 
 
 def make_player(spec: str, seed: int | None = None) -> Any:
-    """A bot from a CLI name: a scripted bot's name or ``program:FILE``.
+    """A bot from a CLI name: a scripted bot's name, ``program:FILE`` or ``policy:FILE``.
 
     Raises:
         ValueError: unknown bot name (the message lists the bots), or a bad file.
@@ -122,12 +208,17 @@ def make_player(spec: str, seed: int | None = None) -> Any:
         return strategy_bot(
             read_strategy_file(path), seed, name=f"program:{Path(path).name}"
         )
+    if spec.startswith(POLICY_PREFIX):
+        path = spec[len(POLICY_PREFIX) :]
+        if not path:
+            raise ValueError("policy: needs a file, as in policy:policy.pt")
+        return policy_bot(path, seed, name=f"policy:{Path(path).name}")
     try:
         return make_bot(spec, seed=seed)
     except ValueError:
         raise ValueError(
-            f"unknown player {spec!r}; use a bot ({', '.join(BOTS)}) or "
-            "program:FILE (a saved strategy)"
+            f"unknown player {spec!r}; use a bot ({', '.join(BOTS)}), "
+            "program:FILE (a saved strategy) or policy:FILE (a saved GridnetPPO policy)"
         ) from None
 
 

@@ -8,6 +8,11 @@ side; its winning rate at ``g`` is the mean score (win 1, draw 0.5, loss 0) over
 games, then averaged over seeds. **Tournament**: each final policy plays WorkerRush,
 LightRush, HeavyRush and RangedRush on its map from both sides.
 
+A curve row's output is a program's text, or ``policy:FILE`` for an agent whose
+output is a saved network (PPO: :mod:`innatecoder.agents.gridnet_ppo.rts_agent`),
+the file relative to the run's folder; such a policy plays every game of both
+experiments under the same rules as a program (``GridnetBot``, sampling seeded 0).
+
 Every game's result is appended to ``DIR/games/<map>.jsonl`` as it is played (keyed by
 the two players' texts), so a rerun plays only the games still missing, and two
 identical pairs are played once. Games run in a process pool with ``workers > 1``.
@@ -36,13 +41,16 @@ __all__ = [
     "load_microrts_runs",
     "program_at",
     "run_experiments",
+    "run_player",
     "write_microrts_report",
 ]
 
 #: The stored form of the empty program: a run's output before its first curve row.
 EMPTY_PROGRAM = "S;Empty"
 
-Player = tuple[str, str]  # ("program", text) or ("bot", name)
+#: ``("program", text)``, ``("policy", file)`` (relative to the output folder) or
+#: ``("bot", name)``.
+Player = tuple[str, str]
 
 
 @dataclass(frozen=True)
@@ -102,16 +110,40 @@ def load_microrts_runs(
     return runs
 
 
+def run_player(run: MicroRTSRun, text: str) -> Player:
+    """The player a run's output text stands for (see the module docstring)."""
+    from innatecoder.agents.harness.microrts_games import POLICY_PREFIX
+
+    if not text.startswith(POLICY_PREFIX):
+        return ("program", text)
+    file = Path(text[len(POLICY_PREFIX) :])
+    if not file.is_absolute():
+        file = Path("runs") / run.map_name / run.agent / file
+    return ("policy", file.as_posix())
+
+
 def _key(a: Player, b: Player) -> str:
     return json.dumps([list(a), list(b)], ensure_ascii=False)
 
 
-def _play_pair(map_name: str, a: Player, b: Player) -> float:
-    """Score of A against B over two games, one from each side (a worker's job)."""
+def _play_pair(
+    map_name: str,
+    a: Player,
+    b: Player,
+    root: str = ".",
+    max_cycles: int | None = None,
+) -> float:
+    """Score of A against B over two games, one from each side (a worker's job).
+
+    ``root`` is the output folder that policy players' files are relative to.
+    """
     from innatecoder.agents.harness.microrts_games import (
         make_player,
         parse_strategy,
+        policy_bot,
+        read_policy_file,
         score_both_sides,
+        single_thread_torch,
         strategy_bot,
     )
 
@@ -119,18 +151,37 @@ def _play_pair(map_name: str, a: Player, b: Player) -> float:
         kind, text = p
         if kind == "bot":
             return lambda: make_player(text)
+        if kind == "policy":
+            policy = read_policy_file(Path(root) / text)
+            return lambda: policy_bot(policy, seed=0)
         node = parse_strategy(text)
         return lambda: strategy_bot(node)
 
-    return score_both_sides(map_name, maker(a), maker(b))
+    with single_thread_torch():
+        return score_both_sides(map_name, maker(a), maker(b), max_cycles=max_cycles)
 
 
 class GameTable:
-    """Scores of player pairs on one map, kept in a JSONL file as they are played."""
+    """Scores of player pairs on one map, kept in a JSONL file as they are played.
 
-    def __init__(self, path: Path, map_name: str) -> None:
+    Args:
+        path: The JSONL file.
+        map_name: The map of every game.
+        root: The folder that policy players' files are relative to.
+        max_cycles: The games' draw limit (``None``: the map's).
+    """
+
+    def __init__(
+        self,
+        path: Path,
+        map_name: str,
+        root: str | Path = ".",
+        max_cycles: int | None = None,
+    ) -> None:
         self.path = path
         self.map_name = map_name
+        self.root = str(root)
+        self.max_cycles = max_cycles
         self.scores: dict[str, float] = {}
         if path.is_file():
             text = path.read_text(encoding="utf-8")
@@ -145,9 +196,9 @@ class GameTable:
                     continue  # a line cut off by an interrupted run: replayed
 
     def get(self, a: Player, b: Player) -> float | None:
-        """A's score against B, if played (a program pair is played in one order)."""
+        """A's score against B, if played (a pair of learned policies in one order)."""
         score = self.scores.get(_key(a, b))
-        if score is None and a[0] == b[0] == "program":
+        if score is None and a[0] != "bot" and b[0] != "bot":
             other = self.scores.get(_key(b, a))
             score = None if other is None else 1.0 - other
         return score
@@ -168,6 +219,9 @@ class GameTable:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         with self.path.open("a", encoding="utf-8") as f:
             f.write(json.dumps({"key": _key(a, b), "score": score}) + "\n")
+
+    def _play_one(self, a: Player, b: Player) -> float:
+        return _play_pair(self.map_name, a, b, self.root, self.max_cycles)
 
     def play(
         self,
@@ -192,13 +246,20 @@ class GameTable:
         try:
             if workers <= 1 or len(todo) == 1:
                 for a, b in todo:
-                    self.add(a, b, _play_pair(self.map_name, a, b))
+                    self.add(a, b, self._play_one(a, b))
                     bar.update(2)
             else:
                 context = multiprocessing.get_context("forkserver")
                 with ProcessPoolExecutor(workers, mp_context=context) as pool:
                     futures = {
-                        pool.submit(_play_pair, self.map_name, a, b): (a, b)
+                        pool.submit(
+                            _play_pair,
+                            self.map_name,
+                            a,
+                            b,
+                            self.root,
+                            self.max_cycles,
+                        ): (a, b)
                         for a, b in todo
                     }
                     for fut in as_completed(futures):
@@ -241,11 +302,14 @@ def run_experiments(
     workers: int = 1,
     progress: bool = True,
     bots: Sequence[str] = RUSH_BOTS,
+    max_cycles: int | None = None,
 ) -> EfficiencyResult:
     """Play (or read back) every game of both experiments on ``map_name``.
 
     Only seeds that every system finished are used, so each checkpoint's opponents
-    are the same for all systems.
+    are the same for all systems. ``max_cycles`` sets the games' draw limit (the
+    map's by default); games under another limit are kept in a file of their own,
+    ``games/<map>.cycles<N>.jsonl``.
 
     Raises:
         ValueError: no seed has a finished run of every system.
@@ -256,13 +320,21 @@ def run_experiments(
         raise ValueError(
             f"no seed of {list(seeds)} has a finished run of every agent on {map_name}"
         )
-    table = GameTable(Path(out_dir) / "games" / f"{map_name}.jsonl", map_name)
+    name = map_name if max_cycles is None else f"{map_name}.cycles{int(max_cycles)}"
+    table = GameTable(
+        Path(out_dir) / "games" / f"{name}.jsonl",
+        map_name,
+        root=out_dir,
+        max_cycles=max_cycles,
+    )
 
     def final(agent: str, seed: int) -> Player:
-        return ("program", runs[map_name, agent, seed].final_program)
+        run = runs[map_name, agent, seed]
+        return run_player(run, run.final_program)
 
     def at(agent: str, seed: int, g: int) -> Player:
-        return ("program", program_at(runs[map_name, agent, seed], g))
+        run = runs[map_name, agent, seed]
+        return run_player(run, program_at(run, g))
 
     efficiency = [
         (at(a, s, g), final(b, s))

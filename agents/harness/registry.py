@@ -42,14 +42,16 @@ AGENTS: dict[str, str] = {
     "hprl-ppo": "innatecoder.agents.hprl_ppo:HPRLPPO",
 }
 
-#: Short names of the bundled MicroRTS agents (self-play program search, learning on a
-#: map name with a budget in games) -> import paths of their classes.
+#: Short names of the bundled MicroRTS agents (self-play program search and self-play
+#: PPO gridnet, learning on a map name with a budget in games) -> import paths of
+#: their classes.
 MICRORTS_AGENTS: dict[str, str] = {
     "ic": "innatecoder.agents.microrts:InnateCoderRTS",
     "shc": "innatecoder.agents.microrts:SelfPlaySHC",
     "liss-o": "innatecoder.agents.microrts:LISSOnlineRTS",
     "liss-r": "innatecoder.agents.microrts:LISSRandomRTS",
     "fm": "innatecoder.agents.microrts:FoundationModelRTS",
+    "ppo": "innatecoder.agents.gridnet_ppo.rts_agent:GridnetPPORTS",
 }
 
 

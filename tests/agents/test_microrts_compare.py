@@ -116,7 +116,7 @@ def test_bad_map_agent_games_and_checkpoints_are_clear_errors(tmp_path, capsys):
     """Unknown map or agent, fractional games, bad checkpoints: exit 2 with the reason."""
     cases = [
         (["--map", "Atlantis"], "unknown MicroRTS map 'Atlantis'; shipped maps:"),
-        (["--agents", "ppo"], "unknown MicroRTS agent(s) 'ppo'; use ic, shc"),
+        (["--agents", "cem"], "unknown MicroRTS agent(s) 'cem'; use ic, shc"),
         (["--games", "2.5"], "--games must be a positive whole number"),
         (["--checkpoints", "x"], "--checkpoints must be"),
     ]
