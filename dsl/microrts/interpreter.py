@@ -109,28 +109,43 @@ def _enemy(o: Unit, me: int) -> bool:
     return o.player >= 0 and o.player != me
 
 
-def _manhattan(a: Unit, b: Unit) -> int:
-    return abs(a.x - b.x) + abs(a.y - b.y)
+#: The primary key of the ``Op`` rules that rank by more than distance (smaller wins).
+_PRIMARY: dict[str, Callable[[Unit], int]] = {
+    "Strongest": lambda o: -o.type.max_damage,
+    "Weakest": lambda o: o.type.max_damage,
+    "LessHealthy": lambda o: o.hp,
+    "MostHealthy": lambda o: -o.hp,
+}
 
 
-def _select(policy: str, u: Unit, candidates: list[Unit]) -> Unit | None:
-    """The ``Op`` rule over ``candidates`` (list order breaks the last ties)."""
-    if not candidates:
-        return None
-    if policy == "Closest":
-        return min(candidates, key=lambda o: _manhattan(o, u))
-    if policy == "Farthest":
-        return max(candidates, key=lambda o: _manhattan(o, u))
-    # max()/min() keep the first of equal keys: list order breaks the last tie
-    if policy == "Strongest":
-        return min(candidates, key=lambda o: (-o.type.max_damage, _manhattan(o, u)))
-    if policy == "Weakest":
-        return min(candidates, key=lambda o: (o.type.max_damage, _manhattan(o, u)))
-    if policy == "LessHealthy":
-        return min(candidates, key=lambda o: (o.hp, _manhattan(o, u)))
-    if policy == "MostHealthy":
-        return min(candidates, key=lambda o: (-o.hp, _manhattan(o, u)))
-    raise ValueError(f"unknown target policy {policy!r}")
+def _select(policy: str, u: Unit, pool: list[Unit]) -> Unit | None:
+    """The ``Op`` rule over the units of ``pool`` other than ``u``.
+
+    Closest/Farthest rank by Manhattan distance, the others by their primary key and
+    then distance; the first in list order wins every remaining tie (what ``min`` and
+    ``max`` keep).
+    """
+    got = None
+    best_k = best_d = 0
+    ux, uy = u.x, u.y
+    if policy == "Closest" or policy == "Farthest":
+        sign = 1 if policy == "Closest" else -1
+        for o in pool:
+            if o is not u:
+                d = sign * (abs(o.x - ux) + abs(o.y - uy))
+                if got is None or d < best_d:
+                    got, best_d = o, d
+        return got
+    primary = _PRIMARY.get(policy)
+    if primary is None:
+        raise ValueError(f"unknown target policy {policy!r}")
+    for o in pool:
+        if o is not u:
+            k = primary(o)
+            d = abs(o.x - ux) + abs(o.y - uy)
+            if got is None or k < best_k or (k == best_k and d < best_d):
+                got, best_k, best_d = o, k, d
+    return got
 
 
 class _Pass:
@@ -198,19 +213,7 @@ class _Pass:
         targets = self._targets
         if key in targets:
             return targets[key]
-        pool = self.pool(exclude_player)
-        if policy == "Closest":  # _select's rule, without the candidate list
-            got = None
-            best = 0
-            ux, uy = u.x, u.y
-            for o in pool:
-                if o is not u:
-                    d = abs(o.x - ux) + abs(o.y - uy)
-                    if got is None or d < best:
-                        got, best = o, d
-        else:
-            got = _select(policy, u, [o for o in pool if o is not u])
-        targets[key] = got
+        got = targets[key] = _select(policy, u, self.pool(exclude_player))
         return got
 
     def direction(self, name: str, u: Unit) -> int:
@@ -356,8 +359,11 @@ class _Pass:
         if not u.type.can_attack:
             return
         r2 = u.type.attack_range**2
-        if any((o.x - u.x) ** 2 + (o.y - u.y) ** 2 <= r2 for o in self.enemies()):
-            self.claims[u] = Idle(u)
+        ux, uy = u.x, u.y
+        for o in self.enemies():
+            if (o.x - ux) * (o.x - ux) + (o.y - uy) * (o.y - uy) <= r2:
+                self.claims[u] = Idle(u)
+                return
 
     def move_to_unit(self, u: Unit, tp: str, op: str) -> None:
         if not u.type.can_move:
@@ -382,7 +388,7 @@ class _Pass:
         ]
         if not bases:
             return
-        self.move_next_to(u, max(bases, key=lambda o: _manhattan(o, u)))
+        self.move_next_to(u, _select("Farthest", u, bases))  # type: ignore[arg-type]
 
     def pending(self, t: str) -> int:
         return self.own_count(t) + self.trained.get(t, 0) + self.built.get(t, 0)

@@ -45,6 +45,7 @@ __all__ = [
     "bucket_astar",
     "bucket_astar_goal",
     "bucket_astar_python",
+    "bucket_astar_uses_compiled",
     "bucket_astar_compiled",
     "compiled_kernel",
     "kernel_cache_dir",
@@ -338,6 +339,14 @@ def bucket_astar_compiled(
 
 
 _chosen: Callable[..., tuple[int, Any]] | None = None
+
+
+def bucket_astar_uses_compiled() -> bool:
+    """Whether :func:`bucket_astar` runs the compiled search."""
+    impl = _chosen
+    if impl is None:
+        return compiled_kernel() is not None
+    return impl is bucket_astar_compiled
 
 
 def bucket_astar(

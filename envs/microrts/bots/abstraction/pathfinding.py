@@ -229,6 +229,11 @@ def find_path_in_range(
     return found
 
 
+def _compiled() -> bool:
+    """Whether the bots' search runs compiled (numba)."""
+    return astar_kernel.bucket_astar_uses_compiled()
+
+
 #: Entries a bot's path memo may hold before it is emptied.
 _MEMO_LIMIT = 1 << 14
 
@@ -257,7 +262,9 @@ def _search_path(
     ww = w + 2
     start = sx + 1 + (sy + 1) * ww
     key = (tx, ty, rng)
-    if failed and _separated(claims, w, h, sx, sy, tx, ty, rng):
+    # The component labels (a flood fill in Python) prove "no path" faster than the
+    # Python search, but not faster than the compiled one.
+    if failed and not _compiled() and _separated(claims, w, h, sx, sy, tx, ty, rng):
         return None
     if failed is not None and key in failed:
         # Cells seen by a failed search to the same goal (earlier this cycle) are either
