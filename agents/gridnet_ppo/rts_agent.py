@@ -247,10 +247,13 @@ class _Snapshots(BaseCallback):
                 "file": text,
             }
         )
-        self._save()
         point = self._point(evaluations, episodes, steps, seconds, text)
         self.last_point = point
-        return self.outer.on_evaluation(point)
+        # The row first, then the list: a kill between them leaves a row the list
+        # lacks, which a resume drops and writes again.
+        go_on = self.outer.on_evaluation(point)
+        self._save()
+        return go_on
 
     def _save(self) -> None:
         assert self.folder is not None
