@@ -9,22 +9,28 @@ plays), it plays for a fixed CPU time each, interleaved in one sitting:
   InnateCoder and FM start from);
 - ``sampled``: pairs of programs drawn by the reference sampler (§6.1, budget 9), what
   the hill climber evaluates most of the time;
-- ``rush-prog``: a worker-rush program against WorkerRush (a program against a bot).
+- ``rush-prog``: a worker-rush program against WorkerRush (a program against a bot);
+- ``pairs``: the four ordered pairings of :data:`PAIR_PROGRAMS` (a worker rush and a
+  barracks/Light program), the games the Java 2L code was timed on (docs/microrts.md).
 
 and prints games/s and game cycles/s per row (cycles/s makes games of different
 lengths comparable: a draw runs to the cycle limit). With ``--profile`` it then runs
 ``cProfile`` over the ``sampled`` and ``corpus`` games of one map and prints where the
 time goes, summed by module (interpreter, A*, abstraction layer, engine) and the top
-functions. Times are process CPU time, so other load skews them little. Run:
+functions. With ``--search GAMES`` it also runs the 2L self-play search (SHC's, seed 0)
+for GAMES games per map, with and without the outcome cache, and prints candidates
+scored and games played per CPU second. Times are process CPU time, so other load
+skews them little. Run:
 
     python benchmarks/microrts_search.py [--seconds 3] [--maps NoWhereToRun9x8,...]
-        [--profile NoWhereToRun9x8]
+        [--profile NoWhereToRun9x8] [--search 1000]
 """
 
 from __future__ import annotations
 
 import argparse
 import cProfile
+import math
 import pstats
 import random
 import time
@@ -32,13 +38,26 @@ from collections import defaultdict
 from collections.abc import Callable
 
 from innatecoder.agents.foundation.microrts_corpus import load_microrts_corpus
+from innatecoder.agents.microrts.agents import game_budget
+from innatecoder.agents.microrts.evaluation import Arena
+from innatecoder.agents.microrts.run import SelfPlayMonitor, run_selfplay
+from innatecoder.agents.microrts.selfplay import make_selfplay
+from innatecoder.agents.program_search import make_rngs
+from innatecoder.agents.types import RunInfo
 from innatecoder.dsl.microrts import ProgramBot, parse_answer, sample_program
+from innatecoder.dsl.microrts.search import MicroLanguage
 from innatecoder.envs.microrts.bots import make_bot, play_game
 from innatecoder.envs.microrts.engine import GameState, make_unit_type_table
 from innatecoder.envs.microrts.maps import load_map
 
 MAPS = ("NoWhereToRun9x8", "basesWorkers24x24", "BWDistantResources32x32")
 RUSH = "for(Unit u){u.harvest(1) u.train(Worker,EnemyDir,4) u.attack(Closest)}"
+#: The two programs of the side-by-side timing against the Java 2L code.
+PAIR_PROGRAMS = (
+    "for(Unit u){u.train(Worker,EnemyDir,6) u.harvest(2) u.attack(Closest)}",
+    "for(Unit u){u.build(Barracks,EnemyDir,1) u.train(Light,EnemyDir,6) "
+    "u.train(Worker,EnemyDir,3) u.harvest(2) u.attack(Closest)}",
+)
 
 Matchup = Callable[[int], tuple[object, object]]
 
@@ -63,6 +82,7 @@ def matchups(map_name: str) -> dict[str, Matchup]:
     corpus = corpus_programs(map_name)
     sampled = [sample_program(random.Random(i), 9) for i in range(200)]
     rush = parse(RUSH)
+    pair = [parse(text) for text in PAIR_PROGRAMS]
     return {
         "bots": lambda i: (make_bot("WorkerRush"), make_bot("LightRush")),
         "corpus": lambda i: (
@@ -74,6 +94,7 @@ def matchups(map_name: str) -> dict[str, Matchup]:
             ProgramBot(sampled[(i * 7 + 1) % len(sampled)]),
         ),
         "rush-prog": lambda i: (ProgramBot(rush), make_bot("WorkerRush")),
+        "pairs": lambda i: (ProgramBot(pair[i // 2 % 2]), ProgramBot(pair[i % 2])),
     }
 
 
@@ -102,6 +123,40 @@ def bench(map_name: str, matchup: Matchup, seconds: float) -> dict:
         "mean length": cycles / games,
         "games": games,
         "errors": errors,
+    }
+
+
+def search(map_name: str, games: int, cache: bool, seed: int = 0) -> dict:
+    """Run SHC's 2L self-play search for ``games`` games (what ``SelfPlaySHC`` runs).
+
+    ``cache=False`` replays every game, as the Java 2L code does (it has no outcome
+    cache). Candidates are the programs scored (one curve point each).
+    """
+    arena = Arena(map_name, seed=seed, cache=cache)
+    language = MicroLanguage(map_name, max_cycles=arena.max_cycles)
+    budget = game_budget(games)
+    _, rng = make_rngs(seed)
+    scored = [0]
+
+    def count(point) -> None:
+        if not math.isnan(point.last_return):
+            scored[0] += 1
+
+    info = RunInfo("SHC", map_name, seed, budget)
+    monitor = SelfPlayMonitor(budget, count, info, arena.counters)
+    driver = make_selfplay("2l", arena)
+    t0 = time.process_time()
+    monitor.start()
+    run_selfplay(driver, language.mutate, rng, monitor, game_budget(1000), 1000)
+    cpu = time.process_time() - t0
+    c = arena.counters
+    return {
+        "games": c.games,
+        "candidates": scored[0],
+        "cpu": cpu,
+        "games/s": c.games / cpu,
+        "candidates/s": scored[0] / cpu,
+        "final": driver.output().canonical(),
     }
 
 
@@ -143,6 +198,7 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=3.0, help="CPU s per row")
     parser.add_argument("--maps", default=",".join(MAPS))
     parser.add_argument("--profile", default=None, metavar="MAP")
+    parser.add_argument("--search", type=int, default=0, metavar="GAMES")
     args = parser.parse_args()
     maps = [m for m in args.maps.split(",") if m]
     print(
@@ -160,6 +216,20 @@ def main() -> None:
                 f"{r['mean length']:8.0f} {r['games']:6d} {r['errors']:6d}"
                 + ("" if name == "bots" else f"   cycles/s x{r['cycles/s'] / base:.2f}")
             )
+    if args.search:
+        print(
+            f"\n2L search, {args.search} games per map (seed 0):\n"
+            f"{'map':26s} {'cache':5s} {'games':>6s} {'scored':>6s} {'CPU s':>6s} "
+            f"{'games/s':>8s} {'scored/s':>8s}"
+        )
+        for map_name in maps:
+            for cache in (True, False):
+                r = search(map_name, args.search, cache)
+                print(
+                    f"{map_name:26s} {'on' if cache else 'off':5s} {r['games']:6d} "
+                    f"{r['candidates']:6d} {r['cpu']:6.1f} {r['games/s']:8.1f} "
+                    f"{r['candidates/s']:8.1f}"
+                )
     if args.profile:
         profile(args.profile, args.seconds)
 

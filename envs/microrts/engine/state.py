@@ -461,6 +461,8 @@ class GameState(ActionRules):
         issued = False
         now = self.time
         assignments = self.assignments
+        grid = self._grid
+        w, h = self.width, self.height
         for pair in actions:
             try:
                 unit, action = pair
@@ -472,9 +474,11 @@ class GameState(ActionRules):
                 raise TypeError(f"expected (Unit, UnitAction) pairs, got {pair!r}")
             if player is not None and unit.player != player:
                 raise ValueError(f"player {player} cannot order unit {unit!r}")
-            if not self.contains(unit):
-                # Java substitutes the unit standing in the same cell (orders planned on a
-                # clone); we require the same owner and type, else the order is ignored.
+            x, y = unit.x, unit.y
+            if not (0 <= x < w and 0 <= y < h and grid[x + y * w] is unit):
+                # Not alive here (contains, inlined). Java substitutes the unit standing in
+                # the same cell (orders planned on a clone); we require the same owner and
+                # type, else the order is ignored.
                 sub = self.unit_at(unit.x, unit.y)
                 if (
                     sub is None
@@ -485,13 +489,17 @@ class GameState(ActionRules):
                 unit = sub
             if unit in assignments or unit.player < 0:
                 continue
-            if not self.can_execute(unit, action):
-                action = UnitAction(TYPE_NONE, action.eta(unit))
-            pos, cost = action_claim(unit, action, self.width)
-            if pos != -1 or cost:
-                action = self._resolve_conflicts(unit, action, pos, cost)
-                if action.type == TYPE_NONE:
-                    pos, cost = -1, 0
+            if action.type == TYPE_NONE:  # always legal, claims nothing
+                pos = -1
+                cost = 0
+            else:
+                if not self.can_execute(unit, action):
+                    action = UnitAction(TYPE_NONE, action.eta(unit))
+                pos, cost = action_claim(unit, action, w)
+                if pos != -1 or cost:
+                    action = self._resolve_conflicts(unit, action, pos, cost)
+                    if action.type == TYPE_NONE:
+                        pos, cost = -1, 0
             a = Assignment(unit, action, now, pos, cost)
             assignments[unit] = a
             if a.end < self._next_end:
