@@ -25,22 +25,39 @@ from torch import nn
 
 from innatecoder.envs.microrts.gridnet import CELL_WIDTH, NUM_PLANES
 
-from .distribution import GridnetDistribution
+from .distribution import GridnetDistribution, acting_rows
 from .encoding import GROUPS, MASK_KEY, PLANES_KEY
 
-__all__ = ["GridnetNet", "GridnetActorCritic", "DEFAULT_CHANNELS"]
+__all__ = [
+    "GridnetNet",
+    "GridnetActorCritic",
+    "DEFAULT_CHANNELS",
+    "SMALL_MAP_CHANNELS",
+    "channels_for",
+]
 
-#: Channels per level of the encoder (level 0 at full resolution).
+#: Channels per level of the encoder (level 0 at full resolution), maps over 10x10.
 DEFAULT_CHANNELS = (16, 32, 64)
+#: Half as wide, for maps of at most 100 cells (8x8, 9x8, 10x10): the same three
+#: levels (8x8 -> 4x4 -> 2x2), a third of the multiply-adds per cell.
+SMALL_MAP_CHANNELS = (8, 16, 32)
 _OFFSETS = torch.tensor([sum(GROUPS[:g]) for g in range(len(GROUPS))])
 
 
+def channels_for(height: int, width: int) -> tuple[int, ...]:
+    """The encoder's default channels for a ``height`` x ``width`` map."""
+    return SMALL_MAP_CHANNELS if height * width <= 100 else DEFAULT_CHANNELS
+
+
 def onehot_planes(planes: torch.Tensor) -> torch.Tensor:
-    """``(B, 6, H, W)`` integer planes to the ``(B, 29, H, W)`` float one-hot planes."""
-    idx = planes.long() + _OFFSETS.to(planes.device).view(1, -1, 1, 1)
-    b, _, h, w = planes.shape
-    out = torch.zeros((b, NUM_PLANES, h, w), device=planes.device)
-    return out.scatter_(1, idx, 1.0)
+    """``(B, 6, H, W)`` integer planes to the ``(B, 29, H, W)`` float one-hot planes.
+
+    The result is channels-last in memory (built as ``(B, H, W, 29)``), the layout
+    the convolutions run fastest in here, without a second copy to convert it.
+    """
+    idx = planes.permute(0, 2, 3, 1).long() + _OFFSETS.to(planes.device)
+    out = torch.zeros((*idx.shape[:3], NUM_PLANES), device=planes.device)
+    return out.scatter_(3, idx, 1.0).permute(0, 3, 1, 2)
 
 
 class GridnetNet(nn.Module):
@@ -81,7 +98,7 @@ class GridnetNet(nn.Module):
 
     def encode(self, planes: torch.Tensor) -> list[torch.Tensor]:
         """The encoder's feature maps, full resolution first."""
-        x = onehot_planes(planes).contiguous(memory_format=torch.channels_last)
+        x = onehot_planes(planes)
         maps = []
         for conv in self.down:
             x = torch.relu(conv(x))
@@ -93,14 +110,44 @@ class GridnetNet(nn.Module):
         deep = maps[-1].flatten(2)
         return self.critic(torch.cat([deep.mean(-1), deep.amax(-1)], dim=-1))
 
-    def logits(self, maps: list[torch.Tensor]) -> torch.Tensor:
-        """Scores ``(B, H*W, 78)``, cells in row-major order."""
+    def cell_features(self, maps: list[torch.Tensor]) -> torch.Tensor:
+        """The decoder's full-resolution features, ``(B*H*W, channels[0])``."""
         x = maps[-1]
         for k, deconv in enumerate(self.up):
             skip = maps[-2 - k]
             x = torch.relu(deconv(x, output_size=skip.shape[-2:])) + skip
-        out = self.actor(x)  # (B, 78, H, W)
-        return out.flatten(2).transpose(1, 2)
+        return x.permute(0, 2, 3, 1).reshape(-1, x.shape[1])
+
+    def _actor(self, features: torch.Tensor) -> torch.Tensor:
+        # The 1x1 actor convolution as a matrix product on rows of cell features.
+        w = self.actor.weight
+        return nn.functional.linear(
+            features, w.reshape(w.shape[0], -1), self.actor.bias
+        )
+
+    def logits(self, maps: list[torch.Tensor]) -> torch.Tensor:
+        """Scores ``(B, H*W, 78)`` of every cell, cells in row-major order."""
+        b = maps[0].shape[0]
+        return self._actor(self.cell_features(maps)).reshape(b, -1, CELL_WIDTH)
+
+    def distribution(
+        self, maps: list[torch.Tensor], mask: torch.Tensor
+    ) -> GridnetDistribution:
+        """The action distribution, scoring only the cells the mask lets act.
+
+        Equal to ``GridnetDistribution(self.logits(maps), mask)``; most cells hold no
+        idle unit of the player, and their 78 scores each were most of the actor's
+        cost (forward and backward).
+        """
+        b, _, h, w = maps[0].shape
+        if mask.shape != (b, h * w, CELL_WIDTH):
+            raise ValueError(
+                f"mask must be ({b}, {h * w}, {CELL_WIDTH}) for these planes, got "
+                f"{tuple(mask.shape)}"
+            )
+        rows, legal = acting_rows(mask)
+        scores = self._actor(self.cell_features(maps)[rows])
+        return GridnetDistribution.from_rows(scores, legal, rows, b, h * w)
 
 
 class GridnetActorCritic(BasePolicy):
@@ -144,8 +191,7 @@ class GridnetActorCritic(BasePolicy):
 
     def _run(self, obs: dict[str, torch.Tensor]):
         maps = self.net.encode(obs[PLANES_KEY])
-        dist = GridnetDistribution(self.net.logits(maps), obs[MASK_KEY])
-        return dist, self.net.value(maps)
+        return self.net.distribution(maps, obs[MASK_KEY]), self.net.value(maps)
 
     def get_distribution(self, obs: dict[str, torch.Tensor]) -> GridnetDistribution:
         """The action distribution for a batch of observations."""

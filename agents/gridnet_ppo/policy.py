@@ -22,7 +22,6 @@ from innatecoder.envs.microrts.bots.base import Bot, PlayerAction
 from innatecoder.envs.microrts.engine import GameState
 from innatecoder.envs.microrts.gridnet import action_mask, decode_action
 
-from .distribution import GridnetDistribution
 from .encoding import MASK_KEY, PLANES_KEY, planes_from_onehot, planes_from_state
 from .network import GridnetNet
 
@@ -68,8 +67,7 @@ class GridnetPolicy:
         with torch.no_grad():
             p = torch.as_tensor(np.asarray(planes), device=self.device)
             m = torch.as_tensor(np.asarray(masks), device=self.device)
-            maps = self.net.encode(p)
-            dist = GridnetDistribution(self.net.logits(maps), m)
+            dist = self.net.distribution(self.net.encode(p), m)
             a = dist.mode() if self.deterministic else dist.sample(self._gen)
         return a.flatten(1).cpu().numpy()
 
