@@ -141,13 +141,25 @@ def small_grid_cnn() -> type:
                 ]
             self.conv = nn.Sequential(*convs)
             self.head = nn.Sequential(nn.Linear(2 * channels, features_dim), nn.ReLU())
+            self._channels_last = False
 
         def forward(self, observations: torch.Tensor) -> torch.Tensor:
-            x = observations.float()
+            # Channels-last convolutions are about a third faster here (oneDNN). The
+            # weights turn channels-last on the first call, after SB3's orthogonal
+            # init (which cannot write such weights) and before any optimiser step.
+            if not self._channels_last:
+                self.conv.to(memory_format=torch.channels_last)
+                self._channels_last = True
+            x = observations.float().contiguous(memory_format=torch.channels_last)
             f = self.conv(x)
-            robot = x[:, :4].sum(dim=1, keepdim=True)
-            at_robot = (f * robot).sum(dim=(2, 3))
-            return self.head(torch.cat([at_robot, f.mean(dim=(2, 3))], dim=1))
+            b, c, h, w = f.shape
+            # Both readouts as one product over the cells (rows: the robot's cell,
+            # the mean); elementwise products and two reductions cost as much as
+            # the convolutions in a training batch.
+            robot = x[:, :4].sum(dim=1).reshape(b, 1, h * w)
+            read = torch.cat([robot, robot.new_full(robot.shape, 1.0 / (h * w))], 1)
+            cells = f.permute(0, 2, 3, 1).reshape(b, h * w, c)
+            return self.head(torch.bmm(read, cells).reshape(b, 2 * c))
 
     return SmallGridCNN
 

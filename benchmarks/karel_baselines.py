@@ -11,7 +11,9 @@
 4. Learning: PPO's greedy score on Harvester's 16 evaluation seeds at its first and
    best curve point within ``--learn-steps`` env steps.
 
-One torch thread (two are slow and erratic on the 2-core machine). Run:
+Each rate is given per wall second and per CPU second of this process (the machine is
+shared, so wall rates swing with the load; CPU rates much less). One torch thread (two
+are slow and erratic on the 2-core machine). Run:
 
     python benchmarks/karel_baselines.py [--steps 16384] [--evaluations 300]
         [--learn-steps 60000] [--parts ppo,search,decode,learn]
@@ -35,8 +37,8 @@ SETTINGS = {
 }
 
 
-def ppo_rate(env_id: str, n_envs: int, steps: int, mlp: bool) -> float:
-    """Env steps/s of one PPO ``learn`` call (model built outside the clock)."""
+def ppo_rate(env_id: str, n_envs: int, steps: int, mlp: bool) -> tuple[float, float]:
+    """Env steps per wall and per CPU second of one PPO ``learn`` (model built before)."""
     import stable_baselines3 as sb3
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv
@@ -49,59 +51,68 @@ def ppo_rate(env_id: str, n_envs: int, steps: int, mlp: bool) -> float:
         model = sb3.PPO("MlpPolicy", venv, seed=0, device="cpu", **cfg)
     else:
         model = PPO(n_envs=n_envs, **cfg).build_model(env_id, seed=0)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     model.learn(total_timesteps=steps)
-    return model.num_timesteps / (time.perf_counter() - t0)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return model.num_timesteps / wall, model.num_timesteps / cpu
 
 
 def search_rates(
     env_id: str, evaluations: int, stepwise: bool = False
-) -> tuple[float, float, float]:
-    """(CEM evaluations/s with decoding, decode share, decodes per evaluation).
+) -> tuple[float, float, float, float, float]:
+    """CEM evaluations per wall and CPU second, decode share of each, decodes/eval.
 
     ``stepwise`` decodes with ``decode_stepwise`` (the plain per-token loop, the
     decoder before batching) instead of ``decode``; both write the same programs.
     """
     agent = CEM(target_return=None)
     vae = agent.vae
-    spent = [0.0, 0]
+    spent = [0.0, 0.0, 0]
     decode = vae.decode_stepwise if stepwise else vae.decode
 
     def timed(z, *args, **kwargs):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         try:
             return decode(z, *args, **kwargs)
         finally:
             spent[0] += time.perf_counter() - t
-            spent[1] += len(z)
+            spent[1] += time.process_time() - c
+            spent[2] += len(z)
 
     vae.decode = timed  # type: ignore[method-assign]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     cem = agent.learn(env_id, budget=evaluations, seed=0)
-    cem_s = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     n = cem.final.evaluations
-    return n / cem_s, spent[0] / cem_s, spent[1] / n
+    return n / wall, n / cpu, spent[0] / wall, spent[1] / cpu, spent[2] / n
 
 
-def shc_rate(env_id: str, evaluations: int) -> float:
-    """SHC evaluations/s on the same task and budget."""
-    t0 = time.perf_counter()
+def shc_rate(env_id: str, evaluations: int) -> tuple[float, float]:
+    """SHC evaluations per wall and CPU second on the same task and budget."""
+    t0, c0 = time.perf_counter(), time.process_time()
     shc = SHC(target_return=None).learn(env_id, budget=evaluations, seed=0)
-    return shc.final.evaluations / (time.perf_counter() - t0)
+    n = shc.final.evaluations
+    return n / (time.perf_counter() - t0), n / (time.process_time() - c0)
 
 
-def decode_rate(batch: int, repeats: int, stepwise: bool = False) -> float:
-    """Programs/s of greedy constrained decoding of random latents (no cache hits)."""
+def decode_rate(
+    batch: int, repeats: int, stepwise: bool = False
+) -> tuple[float, float]:
+    """Programs per wall and CPU second of greedy decoding of random latents.
+
+    The tree cache is emptied before the timed decodes, so every tree is built.
+    """
     vae = load_vae()
     decode = vae.decode_stepwise if stepwise else vae.decode
     g = torch.Generator().manual_seed(0)
     z = [torch.randn(batch, vae.config.latent, generator=g) for _ in range(repeats)]
     decode(z[0])  # warm-up (weight tables)
     vae._programs.clear()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for v in z:
         decode(v)
-    return batch * repeats / (time.perf_counter() - t0)
+    n = batch * repeats
+    return n / (time.perf_counter() - t0), n / (time.process_time() - c0)
 
 
 def ppo_learning(env_id: str, steps: int) -> tuple[float, float, int]:
@@ -145,42 +156,48 @@ def main() -> None:
 
 def ppo_table(steps: int) -> None:
     """PPO env steps/s, ours beside stock SB3."""
-    print("PPO env steps/s (DummyVecEnv, 1 torch thread)")
-    print(f"{'task':12s} {'envs':>4s} {'PPO SmallGridCNN':>17s} {'SB3 MlpPolicy':>14s}")
+    print("PPO env steps per wall second / per CPU second (DummyVecEnv, 1 thread)")
+    print(f"{'task':12s} {'envs':>4s} {'PPO SmallGridCNN':>17s} {'SB3 MlpPolicy':>17s}")
     for task in ("Harvester", "CleanHouse"):
         env_id = f"Karel-{task}-v0"
         for n in (1, 8):
             ours = ppo_rate(env_id, n, steps, mlp=False)
             stock = ppo_rate(env_id, n, steps, mlp=True)
-            print(f"{task:12s} {n:4d} {ours:17,.0f} {stock:14,.0f}")
+            print(
+                f"{task:12s} {n:4d} {ours[0]:8,.0f} /{ours[1]:7,.0f} "
+                f"{stock[0]:8,.0f} /{stock[1]:7,.0f}"
+            )
 
 
 def search_table(evaluations: int) -> None:
     """CEM with either decoder beside SHC."""
-    print("\nSearch evaluations/s (16 episodes each), 1 seed")
+    print("\nSearch evaluations (16 episodes each) per wall second / per CPU second,")
+    print("1 seed; (decode): CEM's share of wall / CPU time spent decoding")
     print(
-        f"{'task':20s} {'SHC':>7s} {'CEM stepwise':>13s} {'(decode)':>9s} "
-        f"{'CEM batched':>12s} {'(decode)':>9s} {'decodes/eval':>13s}"
+        f"{'task':19s} {'SHC':>13s} {'CEM stepwise':>13s} {'(decode)':>9s} "
+        f"{'CEM batched':>13s} {'(decode)':>9s} {'decodes/eval':>12s}"
     )
     for task in ("Harvester", "StairClimberSparse", "CleanHouse"):
         env_id = f"Karel-{task}-v0"
         shc = shc_rate(env_id, evaluations)
-        old, old_share, _ = search_rates(env_id, evaluations, stepwise=True)
-        new, new_share, per = search_rates(env_id, evaluations)
+        old = search_rates(env_id, evaluations, stepwise=True)
+        new = search_rates(env_id, evaluations)
         print(
-            f"{task:20s} {shc:7.1f} {old:13.1f} {100 * old_share:8.0f}% "
-            f"{new:12.1f} {100 * new_share:8.0f}% {per:13.1f}"
+            f"{task:19s} {shc[0]:6.0f}/{shc[1]:6.0f} {old[0]:6.0f}/{old[1]:6.0f} "
+            f"{100 * old[2]:3.0f}/{100 * old[3]:3.0f}% "
+            f"{new[0]:6.0f}/{new[1]:6.0f} {100 * new[2]:3.0f}/{100 * new[3]:3.0f}% "
+            f"{new[4]:12.1f}"
         )
 
 
 def decode_table() -> None:
     """Decoding throughput of both decoders by batch size."""
-    print("\nVAE greedy constrained decoding, programs/s")
-    print(f"{'batch':>5s} {'stepwise':>9s} {'batched':>8s}")
+    print("\nVAE greedy constrained decoding, programs per wall / CPU second")
+    print(f"{'batch':>5s} {'stepwise':>15s} {'batched':>15s}")
     for batch, repeats in ((1, 64), (32, 8), (256, 2)):
         old = decode_rate(batch, repeats, stepwise=True)
         new = decode_rate(batch, repeats)
-        print(f"{batch:5d} {old:9.0f} {new:8.0f}")
+        print(f"{batch:5d} {old[0]:7.0f}/{old[1]:7.0f} {new[0]:7.0f}/{new[1]:7.0f}")
 
 
 if __name__ == "__main__":

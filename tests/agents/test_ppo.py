@@ -58,6 +58,24 @@ def test_small_grid_cnn_reads_the_robot_cell_wherever_it_is():
         small_grid_cnn()(gym.spaces.Box(0, 1, (3, 8, 8), np.uint8))
 
 
+@pytest.mark.parametrize("shape", [(16, 8, 8), (16, 14, 22)])
+def test_small_grid_cnn_reads_the_robot_cell_and_the_map_mean(shape):
+    """Its features are the head over (convolutions at the robot's cell, their mean)."""
+    space = gym.spaces.Box(0, 1, shape, np.uint8)
+    net = small_grid_cnn()(space)
+    g = torch.Generator().manual_seed(0)
+    grids = (torch.rand((5, *shape), generator=g) < 0.3).to(torch.uint8)
+    grids[:, :4] = 0
+    for i, cell in enumerate(torch.randint(0, shape[1] * shape[2], (5,), generator=g)):
+        grids[i, i % 4].view(-1)[cell] = 1  # one robot per grid, heading i % 4
+    with torch.no_grad():
+        x = grids.float()
+        f = net.conv(x)
+        at_robot = (f * x[:, :4].sum(dim=1, keepdim=True)).sum(dim=(2, 3))
+        expected = net.head(torch.cat([at_robot, f.mean(dim=(2, 3))], dim=1))
+        assert torch.allclose(net(grids), expected, atol=1e-6)
+
+
 def test_ppo_spends_a_step_budget_and_returns_a_suite_policy():
     """A steps budget stops training there; the policy acts through the env API."""
     points = []
