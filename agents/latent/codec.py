@@ -148,7 +148,10 @@ class BatchDecodeState:
         return self.codec.step_masks[self.mask_ids()]
 
     def push(self, tokens: np.ndarray) -> None:
-        """Fill the top slot of every row with its production in ``tokens``."""
+        """Fill the top slot of every row with its production in ``tokens``.
+
+        Every row must still be open (``keep`` the open ones first).
+        """
         c = self.codec
         flat = self.stack.ravel()
         top = self._flat_rows + self.size - 1
@@ -183,6 +186,10 @@ class ProgramCodec:
         vocab_size: Productions (token ids ``0..len(productions)-1``).
         pad: Id used after a program ends (not a production).
         bos: Id fed to the decoder at the first step (not a production).
+        push_states: ``(V, states, most_slots)``: the parser states a production
+            opens in each state (see ``_step_tables``).
+        step_masks: The distinct step masks ``(masks, V)``.
+        mask_index: ``(states, tokens left, length left)`` -> row of ``step_masks``.
     """
 
     def __init__(
