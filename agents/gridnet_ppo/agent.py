@@ -26,9 +26,8 @@ from innatecoder.agents.ppo import check_positive_ints, spent_with_pending
 from innatecoder.agents.types import Budget, BudgetLike, RunInfo
 from innatecoder.envs.microrts.bots import BOTS, Bot
 from innatecoder.envs.microrts.engine import GameMap
-from innatecoder.envs.microrts.maps import load_map
 
-from .network import channels_for
+from .network import DEFAULT_CHANNELS
 from .policy import GridnetPolicy
 from .vec_env import SELF_PLAY, GridnetVecEnv
 
@@ -79,8 +78,9 @@ class GridnetPPO:
         ent_coef: Entropy bonus (on the joint entropy summed over cells).
         vf_coef: Value-loss weight.
         max_grad_norm: Gradient clip.
-        channels: Encoder channels per level (each further level halves the map);
-            ``None``: chosen from the map's size (:func:`~.network.channels_for`).
+        channels: Encoder channels per level (each further level halves the map).
+            ``(8, 16, 32)`` trains 8x8 maps about 1.3x faster per CPU second but
+            won fewer games after 60k steps (docs/microrts-ppo.md, Speed).
         reward: ``"winloss"`` (default) or ``"shaped"`` (gym-microrts' weighted six).
         reward_weights: Weights of the shaped reward (gym-microrts' by default).
         decision_points: Skip cycles in which no unit can be ordered (one step per
@@ -109,7 +109,7 @@ class GridnetPPO:
         ent_coef: float = 0.01,
         vf_coef: float = 0.5,
         max_grad_norm: float = 0.5,
-        channels: Sequence[int] | None = None,
+        channels: Sequence[int] = DEFAULT_CHANNELS,
         reward: str = "winloss",
         reward_weights: Sequence[float] | None = None,
         decision_points: bool = True,
@@ -150,12 +150,9 @@ class GridnetPPO:
                 raise ValueError(
                     f"{key} must be a finite positive number, got {value!r}"
                 )
-        chans = tuple(channels) if not isinstance(channels, str | None) else ()
-        if channels is not None and (
-            not chans
-            or any(
-                isinstance(c, bool) or not isinstance(c, int) or c < 1 for c in chans
-            )
+        chans = tuple(channels) if not isinstance(channels, str) else ()
+        if not chans or any(
+            isinstance(c, bool) or not isinstance(c, int) or c < 1 for c in chans
         ):
             raise ValueError(
                 f"channels must be a non-empty sequence of positive ints, got {channels!r}"
@@ -181,7 +178,7 @@ class GridnetPPO:
         self.ent_coef = float(ent_coef)
         self.vf_coef = float(vf_coef)
         self.max_grad_norm = float(max_grad_norm)
-        self.channels: tuple[int, ...] | None = chans or None
+        self.channels = chans
         self.env_kwargs = {
             "reward": reward,
             "reward_weights": None if reward_weights is None else list(reward_weights),
@@ -192,13 +189,6 @@ class GridnetPPO:
         self.eval_interval = eval_interval
         self.checkpoint_dir = None if checkpoint_dir is None else Path(checkpoint_dir)
         self.device = device
-
-    def channels_for(self, map_name: str | GameMap) -> tuple[int, ...]:
-        """The encoder channels this agent gives the network on ``map_name``."""
-        if self.channels is not None:
-            return self.channels
-        m = map_name if isinstance(map_name, GameMap) else load_map(map_name)
-        return channels_for(m.height, m.width)
 
     def make_env(self, map_name: str | GameMap, seed: int) -> GridnetVecEnv:
         """The vectorised training env (also used by the benchmark)."""
@@ -226,7 +216,7 @@ class GridnetPPO:
             ent_coef=self.ent_coef,
             vf_coef=self.vf_coef,
             max_grad_norm=self.max_grad_norm,
-            policy_kwargs={"channels": self.channels_for(map_name)},
+            policy_kwargs={"channels": self.channels},
             seed=int(seed),
             device=self.device,
             verbose=0,
@@ -245,7 +235,7 @@ class GridnetPPO:
             "opponent": [o if isinstance(o, str) else repr(o) for o in opponents],
             "n_envs": self.n_envs,
             "n_steps": self.n_steps,
-            "channels": list(self.channels_for(map_name)),
+            "channels": list(self.channels),
             **self.env_kwargs,
         }
 

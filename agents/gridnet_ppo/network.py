@@ -28,25 +28,11 @@ from innatecoder.envs.microrts.gridnet import CELL_WIDTH, NUM_PLANES
 from .distribution import GridnetDistribution, acting_rows
 from .encoding import GROUPS, MASK_KEY, PLANES_KEY
 
-__all__ = [
-    "GridnetNet",
-    "GridnetActorCritic",
-    "DEFAULT_CHANNELS",
-    "SMALL_MAP_CHANNELS",
-    "channels_for",
-]
+__all__ = ["GridnetNet", "GridnetActorCritic", "DEFAULT_CHANNELS"]
 
-#: Channels per level of the encoder (level 0 at full resolution), maps over 10x10.
+#: Channels per level of the encoder (level 0 at full resolution).
 DEFAULT_CHANNELS = (16, 32, 64)
-#: Half as wide, for maps of at most 100 cells (8x8, 9x8, 10x10): the same three
-#: levels (8x8 -> 4x4 -> 2x2), a third of the multiply-adds per cell.
-SMALL_MAP_CHANNELS = (8, 16, 32)
 _OFFSETS = torch.tensor([sum(GROUPS[:g]) for g in range(len(GROUPS))])
-
-
-def channels_for(height: int, width: int) -> tuple[int, ...]:
-    """The encoder's default channels for a ``height`` x ``width`` map."""
-    return SMALL_MAP_CHANNELS if height * width <= 100 else DEFAULT_CHANNELS
 
 
 def onehot_planes(planes: torch.Tensor) -> torch.Tensor:

@@ -32,9 +32,11 @@ def _small(**kw) -> GridnetPPO:
 
 
 def _reward_per_step(policy: GridnetPolicy) -> float:
+    # 16 games for 400 steps: over 8 games and 200 steps one sampling stream moved
+    # the figure by 40% (0.040 against 0.057 for the same untrained network).
     venv = GridnetVecEnv(
         MAP,
-        8,
+        16,
         "PassiveAI",
         seed=123,
         reward="shaped",
@@ -43,15 +45,19 @@ def _reward_per_step(policy: GridnetPolicy) -> float:
     )
     obs = venv.reset()
     total = 0.0
-    for _ in range(200):
+    for _ in range(400):
         venv.step_async(policy.act_batch(obs["planes"], obs["mask"]))
         obs, rew, _, _ = venv.step_wait()
         total += float(rew.mean())
-    return total / 200
+    return total / 400
 
 
 def test_tiny_training_run_improves_against_passive_ai():
-    """2,048 steps of shaped-reward PPO raise the reward per step against PassiveAI."""
+    """2,048 steps of shaped-reward PPO raise the reward per step against PassiveAI.
+
+    Seeds 0-2 gave 1.20-1.27x, and their untrained networks scored within 5% of
+    each other (0.046-0.048), so the test asks for 1.1x.
+    """
     agent = GridnetPPO(
         opponent="PassiveAI",
         n_envs=8,
@@ -69,7 +75,7 @@ def test_tiny_training_run_improves_against_passive_ai():
     trained = agent.learn(MAP, 2048, seed=0)
     after = _reward_per_step(trained)
     assert trained.final.steps == 2048
-    assert after > before * 1.2, (before, after)
+    assert after > before * 1.1, (before, after)
 
 
 def test_checkpoints_resume_the_same_run(tmp_path):

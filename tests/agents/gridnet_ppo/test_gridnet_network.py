@@ -1,4 +1,4 @@
-"""The network: the acting-cells-only actor equals the full one; map-sized widths."""
+"""The network: the actor that scores only acting cells equals the full one."""
 
 from __future__ import annotations
 
@@ -7,17 +7,13 @@ import pytest
 torch = pytest.importorskip("torch")
 pytest.importorskip("stable_baselines3")
 
-from innatecoder.agents.gridnet_ppo import GridnetPPO  # noqa: E402
 from innatecoder.agents.gridnet_ppo.distribution import (  # noqa: E402
     GridnetDistribution,
     acting_rows,
 )
 from innatecoder.agents.gridnet_ppo.encoding import GROUPS  # noqa: E402
 from innatecoder.agents.gridnet_ppo.network import (  # noqa: E402
-    DEFAULT_CHANNELS,
-    SMALL_MAP_CHANNELS,
     GridnetNet,
-    channels_for,
     onehot_planes,
 )
 
@@ -77,16 +73,3 @@ def test_mask_of_another_map_is_a_clear_error():
     planes, _ = _case(0, 4, 4)
     with pytest.raises(ValueError, match="mask must be"):
         net.distribution(net.encode(planes), torch.zeros((3, 15, 78)))
-
-
-def test_default_widths_follow_the_map_size():
-    """Maps of up to 100 cells get the narrow encoder; larger ones the default."""
-    assert channels_for(8, 8) == channels_for(8, 9) == SMALL_MAP_CHANNELS
-    assert channels_for(16, 16) == channels_for(11, 10) == DEFAULT_CHANNELS
-    agent = GridnetPPO(device="cpu")
-    assert agent.channels_for("basesWorkers8x8") == SMALL_MAP_CHANNELS
-    assert agent.channels_for("basesWorkers16x16A") == DEFAULT_CHANNELS
-    pinned = GridnetPPO(channels=(4, 8), device="cpu")
-    assert pinned.channels_for("basesWorkers8x8") == (4, 8)
-    model = agent.build_model("basesWorkers8x8", seed=0)
-    assert model.policy.net.channels == SMALL_MAP_CHANNELS
