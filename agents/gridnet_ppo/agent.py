@@ -79,8 +79,8 @@ class GridnetPPO:
         vf_coef: Value-loss weight.
         max_grad_norm: Gradient clip.
         channels: Encoder channels per level (each further level halves the map).
-            ``(8, 16, 32)`` trains 8x8 maps 1.2-1.5x faster per CPU second but
-            won fewer games after 60k steps (docs/microrts-ppo.md, Speed).
+            ``(8, 16, 32)`` trains 8x8 maps 1.2-1.5x faster per CPU second; its
+            learning was not shown to match (docs/microrts-ppo.md, Speed).
         reward: ``"winloss"`` (default) or ``"shaped"`` (gym-microrts' weighted six).
         reward_weights: Weights of the shaped reward (gym-microrts' by default).
         decision_points: Skip cycles in which no unit can be ordered (one step per
