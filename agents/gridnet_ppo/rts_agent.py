@@ -11,7 +11,8 @@ point. This adapter gives PPO the same shape:
 * **Curve.** About ``snapshots`` rows spread evenly over the budget, each naming a
   saved copy of the policy at that point: ``best_program`` is
   ``policy:<file>``, the file relative to the folder that holds the checkpoint folder
-  (the run's CSV folder under the harness). ``episodes`` is games, ``best_return``
+  (the run's CSV folder under the harness), named by its games, its point and a digest
+  of its weights (the games are keyed by that path). ``episodes`` is games, ``best_return``
   the mean return of the training games finished since the previous curve point of
   GridnetPPO (``nan`` when none did).
 * **Resume.** The harness gives the agent ``seed_<s>.checkpoint/`` beside the CSV;
@@ -25,9 +26,9 @@ the ``state.json`` beside it (both are written at each of its points).
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
-import shutil
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -230,10 +231,14 @@ class _Snapshots(BaseCallback):
             return True
         seconds = self.clock.get(evaluations, seconds)
         games = self._games(episodes)
-        name = f"games{games:06d}-point{evaluations:05d}.pt"
+        weights = policy_path.read_bytes()
+        # The games are keyed by this path: the weights' digest in the name keeps a
+        # run trained again in the same folder from reading back the old scores.
+        digest = hashlib.sha256(weights).hexdigest()[:12]
+        name = f"games{games:06d}-point{evaluations:05d}-{digest}.pt"
         target = self.folder / "policies" / name
         target.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(policy_path, target.with_suffix(".tmp"))
+        target.with_suffix(".tmp").write_bytes(weights)
         os.replace(target.with_suffix(".tmp"), target)
         rel = target.relative_to(self.folder.parent).as_posix()
         text = POLICY_PREFIX + rel

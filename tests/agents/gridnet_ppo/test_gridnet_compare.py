@@ -9,6 +9,7 @@ import pytest
 pytest.importorskip("torch")
 pytest.importorskip("stable_baselines3")
 
+from innatecoder.agents.callbacks import as_callback  # noqa: E402
 from innatecoder.agents.cli import main  # noqa: E402
 from innatecoder.agents.gridnet_ppo import GridnetPolicy  # noqa: E402
 from innatecoder.agents.gridnet_ppo.network import GridnetNet  # noqa: E402
@@ -181,6 +182,39 @@ def test_an_interrupted_ppo_run_resumes_its_checkpoint_and_rows(tmp_path, monkey
     assert rows[-1]["episodes"] == summary.episodes >= 6
     assert [r["evaluations"] for r in rows] == sorted(r["evaluations"] for r in rows)
     assert [r["seconds"] for r in rows] == sorted(r["seconds"] for r in rows)
+
+
+def _snapshot_file(folder, weights: bytes) -> str:
+    """The row a snapshot of a checkpoint holding ``weights`` gets, in a new run."""
+    folder.mkdir(parents=True)
+    (folder / "state.json").write_text(json.dumps({"counters": [3, 4, 99]}))
+    (folder / "policy.pt").write_bytes(weights)
+    agent = GridnetPPORTS(checkpoint_dir=folder, device="cpu")
+    recorder = _Snapshots(agent, Budget(2, "games"), as_callback(None), None)
+    recorder._snapshot(1.0, final=True)
+    return recorder.rows[-1]["file"]
+
+
+def test_a_retrained_run_names_its_snapshots_afresh(tmp_path):
+    """Games are keyed by the file's path: other weights at that point, another path.
+
+    A run folder deleted and trained again (other settings) must not reuse the old
+    snapshots' names, or the game table would read back the old policies' scores.
+    """
+    import shutil
+
+    folder = tmp_path / "runs" / MAP / "ppo" / "seed_0.checkpoint"
+    first = _snapshot_file(folder, b"weights of the first run")
+    shutil.rmtree(folder)
+    again = _snapshot_file(folder, b"weights of the first run")
+    shutil.rmtree(folder)
+    other = _snapshot_file(folder, b"weights of a retrained run")
+    assert first == again  # a resume that snapshots the same checkpoint: same row
+    assert first.startswith("policy:seed_0.checkpoint/policies/games000002-point00003")
+    assert other != first
+    assert (folder.parent / other.removeprefix("policy:")).read_bytes() == (
+        b"weights of a retrained run"
+    )
 
 
 def test_learn_without_checkpoints_reports_games_and_returns_the_policy():
