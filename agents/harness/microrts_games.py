@@ -79,6 +79,21 @@ def parse_strategy(text: str, where: str = "strategy") -> Any:
         ) from None
 
 
+def _existing_file(path: str | os.PathLike[str], kind: str) -> tuple[str, Path]:
+    """``path``'s name for messages and its ``Path``, once it is known to be a file.
+
+    Raises:
+        ValueError: ``path`` is a folder or does not exist (``"<kind> file ..."``).
+    """
+    name = str(path)
+    file = Path(path)
+    if file.is_dir():
+        raise ValueError(f"{kind} file {name!r} is a folder, not a file")
+    if not file.is_file():
+        raise ValueError(f"{kind} file {name!r} does not exist")
+    return name, file
+
+
 def read_strategy_file(path: str | os.PathLike[str]) -> Any:
     """Read the one strategy a file holds (printed or stored form).
 
@@ -89,12 +104,7 @@ def read_strategy_file(path: str | os.PathLike[str]) -> Any:
         ValueError: the file is missing, a folder, not UTF-8 text, empty or holds no
             valid program (the message names the file).
     """
-    name = str(path)
-    file = Path(path)
-    if file.is_dir():
-        raise ValueError(f"program file {name!r} is a folder, not a file")
-    if not file.is_file():
-        raise ValueError(f"program file {name!r} does not exist")
+    name, file = _existing_file(path, "program")
     try:
         text = file.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
@@ -116,12 +126,7 @@ def read_policy_file(path: str | os.PathLike[str]) -> Any:
         ValueError: the file is missing, a folder or not a saved gridnet policy, or
             torch is not installed (the message names the file).
     """
-    name = str(path)
-    file = Path(path)
-    if file.is_dir():
-        raise ValueError(f"policy file {name!r} is a folder, not a file")
-    if not file.is_file():
-        raise ValueError(f"policy file {name!r} does not exist")
+    name, file = _existing_file(path, "policy")
     try:
         from innatecoder.agents.gridnet_ppo.policy import GridnetPolicy
     except ImportError as exc:
