@@ -157,8 +157,11 @@ def _play_pair(
         node = parse_strategy(text)
         return lambda: strategy_bot(node)
 
+    # the players first: in a fresh worker, reading a policy file is what loads torch,
+    # and single_thread_torch leaves torch alone while it is not loaded
+    make_a, make_b = maker(a), maker(b)
     with single_thread_torch():
-        return score_both_sides(map_name, maker(a), maker(b), max_cycles=max_cycles)
+        return score_both_sides(map_name, make_a, make_b, max_cycles=max_cycles)
 
 
 class GameTable:

@@ -260,6 +260,44 @@ def test_policy_rows_become_players_relative_to_the_output_folder(tmp_path):
     assert table.get(b, a) == 0.25  # learned policies: one order serves both
 
 
+def test_a_worker_plays_policy_games_on_one_torch_thread(policy_file, monkeypatch):
+    """In a fresh pool worker torch loads with the first policy file: still one thread.
+
+    The worker is stood for by this process with torch unloaded until the policy file
+    is read (as a forkserver worker has it); the games must then run on one thread.
+    """
+    import sys
+
+    import torch
+
+    from innatecoder.agents.harness import microrts_report
+
+    read = microrts_games.read_policy_file
+
+    def read_loading_torch(path):
+        monkeypatch.setitem(sys.modules, "torch", torch)
+        return read(path)
+
+    threads = []
+
+    def games(map_name, make_a, make_b, max_cycles=None):
+        threads.append(torch.get_num_threads())
+        return 0.5
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        monkeypatch.setattr(microrts_games, "read_policy_file", read_loading_torch)
+        monkeypatch.setattr(microrts_games, "score_both_sides", games)
+        monkeypatch.delitem(sys.modules, "torch")
+        a, b = ("policy", str(policy_file)), ("bot", "WorkerRush")
+        assert microrts_report._play_pair(MAP, a, b) == 0.5
+        assert threads == [1]
+        assert torch.get_num_threads() == 2  # restored after the games
+    finally:
+        torch.set_num_threads(before)
+
+
 def test_play_takes_a_policy_player(policy_file, capsys):
     """microrts play --p0 policy:FILE plays the saved network."""
     argv = ["microrts", "play", "--map", MAP, "--p0", f"policy:{policy_file}"]
