@@ -133,7 +133,12 @@ class GridnetPolicy:
         except FileNotFoundError:
             raise
         except Exception as exc:  # noqa: BLE001
-            raise ValueError(f"{path} is not a saved gridnet policy ({exc})") from None
+            # torch's own text for a file that is not its format talks of weights_only
+            # and unsafe globals, which misleads here; the exception's type says enough.
+            raise ValueError(
+                f"{path} is not a saved gridnet policy "
+                f"(torch cannot read it: {type(exc).__name__})"
+            ) from None
         if not isinstance(data, dict) or data.get("format") != _FORMAT:
             raise ValueError(f"{path} is not a saved gridnet policy")
         net = GridnetNet(data["channels"], data["critic_hidden"])

@@ -45,6 +45,8 @@ from .vec_env import SELF_PLAY
 __all__ = ["GridnetPPORTS"]
 
 _SNAPSHOTS = "snapshots.json"
+#: What a resume reads of each snapshot row.
+_ROW_KEYS = ("evaluations", "episodes", "steps", "seconds", "clock", "file")
 
 
 def _seats_per_game(opponent: str | Bot | Sequence[str | Bot]) -> int:
@@ -153,6 +155,12 @@ def _read_snapshots(folder: Path) -> list[dict[str, Any]] | None:
         rows = json.loads(path.read_text(encoding="utf-8"))["snapshots"]
         if not isinstance(rows, list):
             raise TypeError("'snapshots' is not a list")
+        for i, row in enumerate(rows):
+            missing = [
+                k for k in _ROW_KEYS if not isinstance(row, dict) or k not in row
+            ]
+            if missing:
+                raise KeyError(f"row {i} lacks {', '.join(missing)}")
         return rows
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"snapshot list {path} is damaged: {exc}") from None

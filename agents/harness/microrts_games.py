@@ -136,7 +136,11 @@ def read_policy_file(path: str | os.PathLike[str]) -> Any:
     try:
         return GridnetPolicy.load(file)
     except (ValueError, OSError, KeyError, RuntimeError, TypeError) as exc:
-        lines = str(exc).strip().splitlines() or [type(exc).__name__]
+        text = str(exc).strip()
+        said = f"{file} is not a saved gridnet policy"  # GridnetPolicy.load's own words
+        if text.startswith(said):
+            text = text[len(said) :].strip(" ()") or "not its format"
+        lines = text.splitlines() or [type(exc).__name__]
         reason = lines[0] if len(lines[0]) <= 200 else lines[0][:197] + "..."
         raise ValueError(
             f"policy file {name!r} is not a saved GridnetPPO policy ({reason})"

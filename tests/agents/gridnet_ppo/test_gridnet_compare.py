@@ -389,3 +389,27 @@ def test_serve_policy_answers_get_action_on_loopback(policy_file):
         _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130
     assert "game over" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    "text",
+    ['{"snapshots": [{"evaluations": 3}]}', '{"snapshots": [7]}', '{"rows": []}', "{"],
+)
+def test_a_damaged_snapshot_list_is_a_clear_error(tmp_path, text):
+    from innatecoder.agents.gridnet_ppo.rts_agent import _read_snapshots
+
+    (tmp_path / "snapshots.json").write_text(text)
+    with pytest.raises(ValueError, match="snapshot list .*snapshots.json is damaged"):
+        _read_snapshots(tmp_path)
+
+
+def test_a_bad_policy_file_is_named_once(tmp_path):
+    """The reader's error names the file once, with the loader's reason, not its sentence."""
+    path = tmp_path / "policy.pt"
+    path.write_bytes(b"not a torch file")
+    with pytest.raises(ValueError) as info:
+        microrts_games.read_policy_file(path)
+    message = str(info.value)
+    assert message.count("policy.pt") == 1
+    assert "is not a saved GridnetPPO policy (" in message
+    assert "is not a saved gridnet policy" not in message
