@@ -278,14 +278,8 @@ class _Pass:
             got = self._own = [o for o in self.state.units if o.player == me]
         return got
 
-    # -- commands -----------------------------------------------------------------------
+    # -- commands (each runs only on a unit its guard in _APPLIES accepts) -------------
     def train(self, u: Unit, t: str, d: str, n: int) -> None:
-        kind = u.type.name
-        if not (
-            (kind == "Base" and t == "Worker")
-            or (kind == "Barracks" and t in _BARRACKS_UNITS)
-        ):
-            return
         utype = self.state.utt[t]
         if (
             self.resources < utype.cost
@@ -300,8 +294,6 @@ class _Pass:
         self.resources -= utype.cost
 
     def build(self, u: Unit, t: str, d: str, n: int) -> None:
-        if u.type.name != "Worker" or t not in ("Base", "Barracks"):
-            return
         utype = self.state.utt[t]
         if self.resources < utype.cost or self.own_count(t) + self.built.get(t, 0) >= n:
             return
@@ -322,7 +314,7 @@ class _Pass:
         self.resources -= utype.cost
 
     def harvest(self, u: Unit, n: int) -> None:
-        if not u.type.can_harvest or self.harvesting >= n:
+        if self.harvesting >= n:
             return
         sources = self._sources
         if sources is None:
@@ -343,8 +335,6 @@ class _Pass:
         self.harvesting += 1
 
     def attack(self, u: Unit, op: str) -> None:
-        if not u.type.can_attack:
-            return
         if op != "Random" and u in self.state.assignments:
             # busy: claimed whether or not there is a target (Random still draws)
             self.claims[u] = Claimed(u, "Attack")
@@ -356,8 +346,6 @@ class _Pass:
         self.attacking += 1
 
     def idle(self, u: Unit) -> None:
-        if not u.type.can_attack:
-            return
         r2 = u.type.attack_range**2
         ux, uy = u.x, u.y
         for o in self.enemies():
@@ -366,8 +354,6 @@ class _Pass:
                 return
 
     def move_to_unit(self, u: Unit, tp: str, op: str) -> None:
-        if not u.type.can_move:
-            return
         target = self.target(op, u, self.me if tp == "Enemy" else 1 - self.me)
         if target is None:
             return
@@ -380,8 +366,6 @@ class _Pass:
             self.claims[u] = Claimed(u, "Move") if busy else Move(u, *goal)
 
     def move_away(self, u: Unit) -> None:
-        if not u.type.can_move:
-            return
         me = self.me
         bases = [
             o for o in self.state.units if o.player == me and o.type.name == "Base"
@@ -419,9 +403,9 @@ _COMMANDS: dict[str, Callable[..., None]] = {
     "MoveToUnit": _Pass.move_to_unit,
     "MoveAway": _Pass.move_away,
 }
-#: Each command's first guard, which reads only the unit's type and the arguments: a
-#: unit it rejects is left unclaimed with nothing else read or changed, so loops test it
-#: once per unit type instead of calling the command.
+#: Each command's guard, which reads only the unit's type and the arguments: a unit it
+#: rejects is left unclaimed with nothing else read or changed. The commands above
+#: assume it passed; loops test it once per unit type, a lone command per call.
 _APPLIES: dict[str, Callable[..., bool]] = {
     "Train": lambda ut, t, d, n: (
         (ut.name == "Base" and t == "Worker")
@@ -646,8 +630,10 @@ def _compile(node: Node, path: Path = (), usage: Usage | None = None) -> _Code:
         command = _recording(command, path, usage)
     values = tuple(k.production.value for k in kids)
 
+    applies = _APPLIES[name]
+
     def run_command(p: _Pass, u: Unit | None) -> None:
-        if u is not None and u not in p.claims:
+        if u is not None and u not in p.claims and applies(u.type, *values):
             command(p, u, *values)
 
     return run_command
