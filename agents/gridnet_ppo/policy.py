@@ -25,9 +25,23 @@ from innatecoder.envs.microrts.gridnet import action_mask, decode_action
 from .encoding import MASK_KEY, PLANES_KEY, planes_from_onehot, planes_from_state
 from .network import GridnetNet
 
-__all__ = ["GridnetPolicy", "GridnetBot"]
+__all__ = ["GridnetPolicy", "GridnetBot", "NotAPolicyFile"]
 
 _FORMAT = "innatecoder-gridnet-policy/1"
+
+
+class NotAPolicyFile(ValueError):
+    """A file that :meth:`GridnetPolicy.load` cannot read as a saved policy.
+
+    Attributes:
+        path: The file.
+        reason: Why, without the file's name (for callers that name it themselves).
+    """
+
+    def __init__(self, path: Path, reason: str) -> None:
+        super().__init__(f"{path} is not a saved gridnet policy ({reason})")
+        self.path = path
+        self.reason = reason
 
 
 class GridnetPolicy:
@@ -125,7 +139,7 @@ class GridnetPolicy:
         """Read a policy written by :meth:`save` (``kwargs`` as for the constructor).
 
         Raises:
-            ValueError: The file is not a saved gridnet policy.
+            NotAPolicyFile: The file is not a saved gridnet policy (a ``ValueError``).
         """
         path = Path(path)
         try:
@@ -135,12 +149,11 @@ class GridnetPolicy:
         except Exception as exc:  # noqa: BLE001
             # torch's own text for a file that is not its format talks of weights_only
             # and unsafe globals, which misleads here; the exception's type says enough.
-            raise ValueError(
-                f"{path} is not a saved gridnet policy "
-                f"(torch cannot read it: {type(exc).__name__})"
+            raise NotAPolicyFile(
+                path, f"torch cannot read it: {type(exc).__name__}"
             ) from None
         if not isinstance(data, dict) or data.get("format") != _FORMAT:
-            raise ValueError(f"{path} is not a saved gridnet policy")
+            raise NotAPolicyFile(path, f"no {_FORMAT!r} format tag")
         net = GridnetNet(data["channels"], data["critic_hidden"])
         net.load_state_dict(data["state_dict"])
         return cls(net, **kwargs)

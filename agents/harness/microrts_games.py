@@ -128,23 +128,21 @@ def read_policy_file(path: str | os.PathLike[str]) -> Any:
     """
     name, file = _existing_file(path, "policy")
     try:
-        from innatecoder.agents.gridnet_ppo.policy import GridnetPolicy
+        from innatecoder.agents.gridnet_ppo.policy import GridnetPolicy, NotAPolicyFile
     except ImportError as exc:
         raise ValueError(
             f"policy file {name!r} needs torch and stable-baselines3 to play ({exc})"
         ) from None
     try:
         return GridnetPolicy.load(file)
+    except NotAPolicyFile as exc:
+        reason = exc.reason
     except (ValueError, OSError, KeyError, RuntimeError, TypeError) as exc:
-        text = str(exc).strip()
-        said = f"{file} is not a saved gridnet policy"  # GridnetPolicy.load's own words
-        if text.startswith(said):
-            text = text[len(said) :].strip(" ()") or "not its format"
-        lines = text.splitlines() or [type(exc).__name__]
+        lines = str(exc).strip().splitlines() or [type(exc).__name__]
         reason = lines[0] if len(lines[0]) <= 200 else lines[0][:197] + "..."
-        raise ValueError(
-            f"policy file {name!r} is not a saved GridnetPPO policy ({reason})"
-        ) from None
+    raise ValueError(
+        f"policy file {name!r} is not a saved GridnetPPO policy ({reason})"
+    ) from None
 
 
 def policy_bot(policy: Any, seed: int | None = None, name: str | None = None) -> Any:
