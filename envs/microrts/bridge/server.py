@@ -58,6 +58,7 @@ class _Handler(socketserver.StreamRequestHandler):
 
     def handle(self) -> None:  # noqa: D102
         bridge = self.server.bridge
+        bridge._track(self.request)
         number = next(bridge._numbers)
         peer = self.client_address
         label = f"client #{number} {peer[0]}:{peer[1]}"
@@ -156,6 +157,10 @@ class _Handler(socketserver.StreamRequestHandler):
         self.wfile.flush()
 
 
+#: Seconds :meth:`BridgeServer.shutdown` waits for each connection thread to end.
+SHUTDOWN_WAIT = 5.0
+
+
 class _TCPServer(socketserver.ThreadingTCPServer):
     daemon_threads = True
     allow_reuse_address = True
@@ -222,6 +227,11 @@ class BridgeServer:
         self._server = server_class((host, port), _Handler)
         self._server.bridge = self
         self._thread: threading.Thread | None = None
+        # The connection threads and their sockets, so shutdown can end their games
+        # and wait for them (a daemon thread still tearing down a policy's native
+        # state, torch's, while the interpreter exits aborts the process).
+        self._connections: dict[threading.Thread, socket.socket] = {}
+        self._connections_lock = threading.Lock()
         if host not in _LOOPBACK:
             _log.warning(
                 "listening on %s: any machine that can reach it can play this policy",
@@ -250,13 +260,36 @@ class BridgeServer:
         self._thread.start()
         return self
 
+    def _track(self, request: socket.socket) -> None:
+        """Note the calling connection thread and its socket (finished ones leave)."""
+        with self._connections_lock:
+            for t in [t for t in self._connections if not t.is_alive()]:
+                del self._connections[t]
+            self._connections[threading.current_thread()] = request
+
     def shutdown(self) -> None:
-        """Stop accepting, wait for the accept loop, and close the socket."""
+        """Stop accepting, end the games still running, wait for them, close the socket.
+
+        A game in progress is ended by closing its connection (its client sees the
+        server go); each connection thread gets ``SHUTDOWN_WAIT`` seconds to finish.
+        """
         if self._thread is not None:
             self._server.shutdown()
             self._thread.join()
             self._thread = None
         self._server.server_close()
+        with self._connections_lock:
+            connections = list(self._connections.items())
+            self._connections.clear()
+        for thread, request in connections:
+            if thread.is_alive():
+                try:
+                    request.shutdown(socket.SHUT_RDWR)
+                except OSError:
+                    pass  # already closed by its client
+        for thread, _ in connections:
+            if thread is not threading.current_thread():
+                thread.join(SHUTDOWN_WAIT)
 
     def close(self) -> None:
         """Close the listening socket (for a server that was never started)."""

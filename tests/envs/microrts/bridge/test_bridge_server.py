@@ -155,6 +155,26 @@ def test_an_abrupt_disconnect_mid_game_is_logged(server, caplog):
     assert "Traceback" not in caplog.text and "internal error" not in caplog.text
 
 
+def test_shutdown_ends_the_games_in_progress_and_waits_for_them(caplog):
+    """Stopping the server closes a running game's connection and joins its thread.
+
+    A connection thread left running while the process exits can abort it (a torch
+    policy's native teardown), so shutdown waits for every one of them.
+    """
+    caplog.set_level(logging.INFO, logger="innatecoder.bridge")
+    srv = BridgeServer(lambda: make_bot("WorkerRush"), port=0, idle_timeout=60).start()
+    client = SocketAIClient(srv.host, srv.port)
+    client.handshake(UTT)
+    client.get_action(0, start_state())  # a game in progress, its thread reading
+    threads = list(srv._connections)
+    assert len(threads) == 1 and threads[0].is_alive()
+    srv.shutdown()
+    assert not threads[0].is_alive()
+    assert "disconnected mid-game (after 1 getAction" in caplog.text
+    assert client.sock.recv(1) == b""  # the server closed the game's connection
+    client.close()
+
+
 def test_a_silent_client_is_dropped(caplog):
     """A client that sends nothing within the idle timeout is logged and dropped."""
     caplog.set_level(logging.INFO, logger="innatecoder.bridge")
