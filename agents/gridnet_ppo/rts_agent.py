@@ -287,9 +287,9 @@ class _Snapshots(BaseCallback):
             self.last_point = p
             return self.outer.on_evaluation(p)
         go_on = self._snapshot(seconds, final=False)
-        if self.rows:  # the clock goes on from here after a resume
-            self.rows[-1]["clock"] = seconds
-            self._save()
+        if self.rows and self.rows[-1]["clock"] != seconds:
+            self.rows[-1]["clock"] = seconds  # the clock goes on from here on resume
+            self._save()  # (a row the snapshot just wrote holds it already)
         return go_on
 
     def _on_end(self, point: LearningCurvePoint) -> None:
