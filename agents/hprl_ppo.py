@@ -25,9 +25,11 @@ from innatecoder.agents.ppo import (
     SB3Trainer,
     check_positive_ints,
     checkpointed_evaluations,
+    measure_vector,
     small_grid_cnn,
 )
 from innatecoder.agents.types import BudgetLike, LearningCurvePoint
+from innatecoder.dsl.ast import Node
 
 __all__ = ["HPRLPPO", "HPRLPolicy", "ProgramCompositionEnv"]
 
@@ -81,10 +83,17 @@ class ProgramCompositionEnv(gym.Env):
         return self._obs, info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        """Decode ``action``, run the program to its end; return the state it left."""
+        """Decode ``action``, run the program to its end; return the state it left.
+
+        ``action`` may also be the program itself, decoded beforehand (the vector
+        envs of ``HPRLPPO`` decode all their latents in one batch).
+        """
         from innatecoder.dsl.karel import ProgramPolicy
 
-        program = self.vae.decode(np.asarray(action, dtype=np.float32)[None])[0]
+        if isinstance(action, Node):
+            program = action
+        else:
+            program = self.vae.decode(np.asarray(action, dtype=np.float32)[None])[0]
         self.last_programs.append(program.canonical())
         policy = ProgramPolicy(program)
         policy.reset()
@@ -114,6 +123,27 @@ class ProgramCompositionEnv(gym.Env):
             bool(truncated),
             {**info, "env_steps": n},
         )
+
+
+def batched_decoding(venv: Any, vae: Any) -> Any:
+    """``venv`` with each step's latents decoded in one batch, not one by one.
+
+    A batch of 16 latents decodes several times faster than 16 single ones; the
+    programs are the same (greedy decoding), so training is unchanged.
+    """
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    class BatchedDecoding(VecEnvWrapper):
+        def step_async(self, actions: np.ndarray) -> None:
+            self.venv.step_async(vae.decode(np.asarray(actions, dtype=np.float32)))
+
+        def step_wait(self) -> Any:
+            return self.venv.step_wait()
+
+        def reset(self) -> Any:
+            return self.venv.reset()
+
+    return BatchedDecoding(venv)
 
 
 class HPRLPolicy:
@@ -299,11 +329,14 @@ class HPRLPPO:
             )
         env_id = env_id_of(env_or_id)
         vae = self.vae
-        venv = make_vec_env(
-            lambda: self._meta_env(env_id),
-            n_envs=self.n_envs,
-            seed=int(seed),
-            vec_env_cls=DummyVecEnv,
+        venv = batched_decoding(
+            make_vec_env(
+                lambda: self._meta_env(env_id),
+                n_envs=self.n_envs,
+                seed=int(seed),
+                vec_env_cls=DummyVecEnv,
+            ),
+            vae,
         )
         model = sb3.PPO(
             "CnnPolicy",
@@ -324,20 +357,16 @@ class HPRLPPO:
             device="cpu",
             verbose=0,
         )
-        score_env = self._meta_env(env_id)
+        score_envs = [self._meta_env(env_id) for _ in self.seeds]
+
+        def decode(z: np.ndarray) -> list[Node]:
+            return vae.decode(np.asarray(z, dtype=np.float32))
 
         def measure(m: Any) -> float:
-            total = 0.0
             with torch.no_grad():
-                for s in self.seeds:
-                    obs, _ = score_env.reset(seed=s)
-                    done = False
-                    while not done:
-                        z, _ = m.predict(obs, deterministic=True)
-                        obs, r, term, trunc, _ = score_env.step(z)
-                        total += r
-                        done = term or trunc
-            return total / len(self.seeds)
+                return measure_vector(
+                    m, score_envs, self.seeds, self.max_programs, prepare=decode
+                )
 
         trainer = SB3Trainer(
             self.name,

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import os
 import re
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -354,15 +354,25 @@ class SB3Trainer:
         return monitor.end()
 
 
-def _measure_vector(
-    model: Any, envs: list[gym.Env], seeds: tuple[int, ...], max_steps: int
+def measure_vector(
+    model: Any,
+    envs: list[gym.Env],
+    seeds: tuple[int, ...],
+    max_steps: int,
+    prepare: Callable[[np.ndarray], Sequence[Any]] | None = None,
 ) -> float:
-    """Mean return of ``model``'s greedy policy, one episode per seed, batched."""
+    """Mean return of ``model``'s greedy policy, one episode per seed, batched.
+
+    ``prepare`` turns the batch of the policy's actions into what the envs step on
+    (HPRL-PPO: decodes the latents in one batch).
+    """
     obs = np.stack([e.reset(seed=s)[0] for e, s in zip(envs, seeds, strict=True)])
     returns = np.zeros(len(envs))
     live = list(range(len(envs)))
     for _ in range(max_steps):
         actions, _ = model.predict(obs[live], deterministic=True)
+        if prepare is not None:
+            actions = prepare(actions)
         still = []
         for i, a in zip(live, actions, strict=True):
             o, r, term, trunc, _ = envs[i].step(a)
@@ -533,7 +543,7 @@ class PPO:
         score_envs = [build() for _ in self.seeds]
 
         def measure(m: Any) -> float:
-            return _measure_vector(m, score_envs, self.seeds, self.eval_max_steps)
+            return measure_vector(m, score_envs, self.seeds, self.eval_max_steps)
 
         trainer = SB3Trainer(
             self.name,

@@ -11,7 +11,10 @@ import gymnasium as gym  # noqa: E402
 import innatecoder.envs  # noqa: E402, F401
 from innatecoder.agents import HPRLPPO, PPO, Policy  # noqa: E402
 from innatecoder.agents.evaluation import evaluate_policy  # noqa: E402
-from innatecoder.agents.hprl_ppo import ProgramCompositionEnv  # noqa: E402
+from innatecoder.agents.hprl_ppo import (  # noqa: E402
+    ProgramCompositionEnv,
+    batched_decoding,
+)
 from innatecoder.agents.ppo import small_grid_cnn  # noqa: E402
 
 TINY_PPO = {
@@ -140,6 +143,35 @@ def test_composition_env_runs_decoded_programs_in_turn():
         assert info["env_steps"] >= 0
         ended, steps = term or trunc, steps + 1
     assert steps <= 5 and len(env.last_programs) == steps
+
+
+def test_batched_decoding_steps_like_one_by_one_decoding():
+    """Decoding a step's latents in one batch runs the same programs, same rewards."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    vae = HPRLPPO().vae
+
+    def venv():
+        return DummyVecEnv(
+            [
+                lambda: ProgramCompositionEnv(gym.make("Karel-TopOff-v0"), vae)
+                for _ in range(4)
+            ]
+        )
+
+    plain, batched = venv(), batched_decoding(venv(), vae)
+    plain.seed(3)
+    batched.seed(3)
+    assert np.array_equal(plain.reset(), batched.reset())
+    rng = np.random.default_rng(0)
+    for _ in range(6):
+        z = rng.standard_normal((4, vae.config.latent)).astype(np.float32)
+        o1, r1, d1, _ = plain.step(z)
+        o2, r2, d2, _ = batched.step(z)
+        assert np.array_equal(o1, o2) and np.array_equal(r1, r2)
+        assert np.array_equal(d1, d2)
+    programs = [e.last_programs for e in plain.envs]
+    assert programs == [e.last_programs for e in batched.venv.envs]
 
 
 def test_hprl_ppo_learns_within_an_episode_budget():
