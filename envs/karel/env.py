@@ -96,6 +96,9 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
         self.params: TaskParams = {}
         self.task_seed: int | None = None
         self._rng = np.random.RandomState(0) if self.uses_rng_in_episode else None
+        # Re-seeded for each new layout: seeding in place draws the same stream as
+        # np.random.RandomState(task_seed) at a fiftieth of the cost of building one.
+        self._layout_rng = np.random.RandomState(0)
         self._pending_rng_state: Any = None
         self._done = True  # no episode until the first reset
         self._layouts: dict[int, tuple[KarelWorld, TaskParams, Any]] = {}
@@ -191,7 +194,8 @@ class KarelEnv(gym.Env[np.ndarray, np.int64]):
         """Start an episode on the (cached) layout of ``task_seed``."""
         layout = self._layouts.get(task_seed)
         if layout is None:
-            rng = np.random.RandomState(task_seed)
+            rng = self._layout_rng
+            rng.seed(task_seed)
             world, params = self.initial_state(rng, self.height, self.width)
             layout = (
                 world,

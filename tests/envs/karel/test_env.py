@@ -47,6 +47,23 @@ def test_same_seed_same_episode(env_id):
 
 
 @pytest.mark.parametrize("env_id", KAREL_IDS)
+def test_layout_does_not_depend_on_the_layouts_drawn_before(env_id):
+    """An env that has drawn many layouts draws seed s's as a fresh env does.
+
+    The layout generator is re-seeded in place for each new layout, not rebuilt.
+    """
+    used = gym.make(env_id)
+    for seed in range(500, 540):
+        used.reset(seed=seed)
+    for seed in (7, 123456, 2**31 + 5):
+        fresh = gym.make(env_id)
+        np.testing.assert_array_equal(
+            used.reset(seed=seed)[0], fresh.reset(seed=seed)[0]
+        )
+        assert used.unwrapped.params == fresh.unwrapped.params
+
+
+@pytest.mark.parametrize("env_id", KAREL_IDS)
 def test_render_modes(env_id):
     """rgb_array gives an RGB uint8 frame, ansi a grid of text."""
     env = gym.make(env_id, render_mode="rgb_array")
