@@ -10,13 +10,16 @@
 3. The VAE's decoding throughput (programs/s) by batch size, both decoders.
 4. Learning: PPO's greedy score on Harvester's 16 evaluation seeds at its first and
    best curve point within ``--learn-steps`` env steps.
+5. HPRL-PPO's rollout side: meta-steps/s of its 16 composition envs on latents drawn
+   as its initial policy draws them, each env decoding its own latent against one
+   batched decode per step (``batched_decoding``, what ``HPRLPPO`` uses).
 
 Each rate is given per wall second and per CPU second of this process (the machine is
 shared, so wall rates swing with the load; CPU rates much less). One torch thread (two
 are slow and erratic on the 2-core machine). Run:
 
     python benchmarks/karel_baselines.py [--steps 16384] [--evaluations 300]
-        [--learn-steps 60000] [--parts ppo,search,decode,learn]
+        [--learn-steps 60000] [--meta-steps 3200] [--parts ppo,search,decode,learn,hprl]
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from __future__ import annotations
 import argparse
 import time
 
+import numpy as np
 import torch
 
 import innatecoder.envs  # noqa: F401  (registers the Karel ids)
@@ -130,13 +134,16 @@ def main() -> None:
     parser.add_argument("--evaluations", type=int, default=300, help="CEM/SHC budget")
     parser.add_argument("--learn-steps", type=int, default=60_000, help="PPO run")
     parser.add_argument(
+        "--meta-steps", type=int, default=3200, help="HPRL meta-steps per figure"
+    )
+    parser.add_argument(
         "--parts",
-        default="ppo,search,decode,learn",
-        help="comma-separated subset of ppo,search,decode,learn",
+        default="ppo,search,decode,learn,hprl",
+        help="comma-separated subset of ppo,search,decode,learn,hprl",
     )
     args = parser.parse_args()
     parts = set(args.parts.split(","))
-    unknown = parts - {"ppo", "search", "decode", "learn"}
+    unknown = parts - {"ppo", "search", "decode", "learn", "hprl"}
     if unknown:
         parser.error(f"unknown --parts {sorted(unknown)}")
     torch.set_num_threads(1)
@@ -152,6 +159,8 @@ def main() -> None:
             f"\nPPO learning, Harvester: score {first:.3f} at the first curve point, "
             f"best {best:.3f} within {steps:,} env steps"
         )
+    if "hprl" in parts:
+        hprl_table(args.meta_steps)
 
 
 def ppo_table(steps: int) -> None:
@@ -198,6 +207,40 @@ def decode_table() -> None:
         old = decode_rate(batch, repeats, stepwise=True)
         new = decode_rate(batch, repeats)
         print(f"{batch:5d} {old[0]:7.0f}/{old[1]:7.0f} {new[0]:7.0f}/{new[1]:7.0f}")
+
+
+def hprl_rate(task: str, meta_steps: int, batched: bool) -> tuple[float, float]:
+    """Meta-steps per wall / CPU second of HPRL-PPO's 16 composition envs."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from innatecoder.agents.hprl_ppo import ProgramCompositionEnv, batched_decoding
+
+    vae = load_vae()
+    env_id = f"Karel-{task}-v0"
+    venv = DummyVecEnv(
+        [lambda: ProgramCompositionEnv(make_env(env_id), vae) for _ in range(16)]
+    )
+    if batched:
+        venv = batched_decoding(venv, vae)
+    venv.seed(0)
+    venv.reset()
+    rng = np.random.default_rng(0)  # the initial policy: mean 0, std 1
+    latents = rng.standard_normal((meta_steps // 16, 16, vae.config.latent))
+    wall, cpu = time.perf_counter(), time.process_time()
+    for z in latents.astype(np.float32):
+        venv.step(np.clip(z, -3.0, 3.0))
+    n = len(latents) * 16
+    return n / (time.perf_counter() - wall), n / (time.process_time() - cpu)
+
+
+def hprl_table(meta_steps: int) -> None:
+    """HPRL-PPO rollouts, one decode per env beside one batched decode per step."""
+    print("\nHPRL-PPO meta-steps (one program each) per wall / CPU second, 16 envs")
+    print(f"{'task':19s} {'one by one':>15s} {'batched':>15s}")
+    for task in ("Harvester", "StairClimberSparse", "CleanHouse"):
+        old = hprl_rate(task, meta_steps, batched=False)
+        new = hprl_rate(task, meta_steps, batched=True)
+        print(f"{task:19s} {old[0]:7.0f}/{old[1]:7.0f} {new[0]:7.0f}/{new[1]:7.0f}")
 
 
 if __name__ == "__main__":
