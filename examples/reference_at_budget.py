@@ -1,0 +1,99 @@
+"""The reference's mean best return at given evaluation counts, from its published runs.
+
+The InnateCoder reference (rubensolv/InnateCoder) publishes one CSV per run,
+``Karel-SHC/output/exp_iclr_crash/search/<Method>/<Task>_<W>x<H>_Crashable/seed_<s>.csv``,
+with a row (``num_evaluations,best_reward,best_program``) each time the best improved.
+This reads a checkout of that folder and prints, per task and method, the mean over
+seeds of the best return reached within each budget: the figures the README sets
+beside ours (the paper's appendix table is the 1e5 column; its plots label
+evaluations "episodes"). Nothing of the reference ships with this project: clone it
+yourself and point ``--runs`` at the folder.
+
+    python examples/reference_at_budget.py --runs PATH/Karel-SHC/output/exp_iclr_crash/search \
+        --evaluations 6250,100000
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import statistics
+import sys
+from pathlib import Path
+
+#: Our agent names for the reference's method folders.
+METHODS = {
+    "shc": "StochasticHillClimbing2",
+    "liss-o": "StochasticHillClimbingNoDictEmpty",
+    "cem": "LatentCEM_LEAPS_Original",
+    "ic": "StochasticHillClimbingLLMDictMore",
+    "liss-r": "StochasticHillClimbingLLMDictRandom",
+}
+TASKS = (
+    "StairClimberSparse",
+    "MazeSparse",
+    "TopOff",
+    "FourCorners",
+    "Harvester",
+    "CleanHouse",
+    "DoorKey",
+    "OneStroke",
+    "Seeder",
+    "Snake",
+)
+
+
+def best_within(path: Path, budget: float) -> float:
+    """Best return a run had reached after ``budget`` evaluations (0 before any row)."""
+    best = 0.0
+    with path.open(newline="") as f:
+        for row in csv.DictReader(f):
+            try:
+                if float(row["num_evaluations"]) <= budget:
+                    best = max(best, float(row["best_reward"]))
+            except (KeyError, TypeError, ValueError):
+                raise ValueError(f"{path}: not a reference run file") from None
+    return best
+
+
+def main() -> None:
+    """Print one row per task: each method's mean at each budget, and its seed count."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=Path, required=True, help="the search/ folder")
+    parser.add_argument(
+        "--evaluations", default="6250,100000", help="budgets, comma-separated"
+    )
+    parser.add_argument("--methods", default="shc,cem,ic", help=", ".join(METHODS))
+    args = parser.parse_args()
+    if not args.runs.is_dir():
+        parser.error(f"--runs {args.runs} is not a folder")
+    try:
+        budgets = [float(b) for b in args.evaluations.split(",")]
+    except ValueError:
+        parser.error(f"--evaluations must be numbers, got {args.evaluations!r}")
+    methods = args.methods.split(",")
+    unknown = [m for m in methods if m not in METHODS]
+    if unknown:
+        parser.error(f"unknown --methods {unknown}; known: {', '.join(METHODS)}")
+    header = [f"{m}@{b:g}" for m in methods for b in budgets]
+    print("| task | " + " | ".join(header) + " |")
+    print("|---" * (len(header) + 1) + "|")
+    for task in TASKS:
+        cells = []
+        for m in methods:
+            folders = sorted((args.runs / METHODS[m]).glob(f"{task}_*_Crashable"))
+            files = sorted(folders[0].glob("seed_*.csv")) if folders else []
+            for b in budgets:
+                if not files:
+                    cells.append("—")
+                    continue
+                values = [best_within(f, b) for f in files]
+                cells.append(f"{statistics.mean(values):.3f} (n={len(values)})")
+        print(f"| {task} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    try:
+        main()
+    except ValueError as exc:
+        sys.exit(f"error: {exc}")
