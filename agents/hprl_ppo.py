@@ -31,7 +31,7 @@ from innatecoder.agents.ppo import (
 from innatecoder.agents.types import BudgetLike, LearningCurvePoint
 from innatecoder.dsl.ast import Node
 
-__all__ = ["HPRLPPO", "HPRLPolicy", "ProgramCompositionEnv"]
+__all__ = ["HPRLPPO", "HPRLPolicy", "ProgramCompositionEnv", "batched_decoding"]
 
 #: Largest latent coordinate the meta-policy may write (the VAE's prior is N(0, I)).
 LATENT_BOUND = 3.0
