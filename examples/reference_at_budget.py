@@ -21,6 +21,8 @@ import statistics
 import sys
 from pathlib import Path
 
+from innatecoder.envs.karel import PAPER_TASKS
+
 #: Our agent names for the reference's method folders.
 METHODS = {
     "shc": "StochasticHillClimbing2",
@@ -29,18 +31,6 @@ METHODS = {
     "ic": "StochasticHillClimbingLLMDictMore",
     "liss-r": "StochasticHillClimbingLLMDictRandom",
 }
-TASKS = (
-    "StairClimberSparse",
-    "MazeSparse",
-    "TopOff",
-    "FourCorners",
-    "Harvester",
-    "CleanHouse",
-    "DoorKey",
-    "OneStroke",
-    "Seeder",
-    "Snake",
-)
 
 
 def best_within(path: Path, budget: float) -> float:
@@ -78,7 +68,7 @@ def main() -> None:
     header = [f"{m}@{b:g}" for m in methods for b in budgets]
     print("| task | " + " | ".join(header) + " |")
     print("|---" * (len(header) + 1) + "|")
-    for task in TASKS:
+    for task in PAPER_TASKS:
         cells = []
         for m in methods:
             folders = sorted((args.runs / METHODS[m]).glob(f"{task}_*_Crashable"))
