@@ -34,17 +34,21 @@ METHODS = {
 }
 
 
-def best_within(path: Path, budget: float) -> float:
-    """Best return a run had reached after ``budget`` evaluations (0 before any row)."""
-    best = 0.0
+def read_run(path: Path) -> list[tuple[float, float]]:
+    """A run's ``(num_evaluations, best_reward)`` rows."""
     with path.open(newline="") as f:
-        for row in csv.DictReader(f):
-            try:
-                if float(row["num_evaluations"]) <= budget:
-                    best = max(best, float(row["best_reward"]))
-            except (KeyError, TypeError, ValueError):
-                raise ValueError(f"{path}: not a reference run file") from None
-    return best
+        try:
+            return [
+                (float(row["num_evaluations"]), float(row["best_reward"]))
+                for row in csv.DictReader(f)
+            ]
+        except (KeyError, TypeError, ValueError):
+            raise ValueError(f"{path}: not a reference run file") from None
+
+
+def best_within(rows: list[tuple[float, float]], budget: float) -> float:
+    """Best return a run had reached after ``budget`` evaluations, counted from 0."""
+    return max([0.0, *(r for n, r in rows if n <= budget)])
 
 
 def main() -> None:
@@ -74,11 +78,12 @@ def main() -> None:
         for m in methods:
             folders = sorted((args.runs / METHODS[m]).glob(f"{task}_*_Crashable"))
             files = sorted(folders[0].glob("seed_*.csv")) if folders else []
+            runs = [read_run(f) for f in files]
             for b in budgets:
-                if not files:
+                if not runs:
                     cells.append("—")
                     continue
-                values = [best_within(f, b) for f in files]
+                values = [best_within(rows, b) for rows in runs]
                 cells.append(f"{statistics.mean(values):.3f} (n={len(values)})")
         print(f"| {task} | " + " | ".join(cells) + " |")
 
