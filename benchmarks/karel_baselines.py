@@ -6,8 +6,11 @@
    batch 256, 4 epochs; the project's anchor is about 1.2k and 7.5k steps/s).
 2. CEM decodes+evaluations/s against SHC evaluations/s on the same task, with the
    share of CEM's time spent decoding, once with the plain per-token decoder
-   (``decode_stepwise``, the decoder before batching) and once with ``decode``.
-3. The VAE's decoding throughput (programs/s) by batch size, both decoders.
+   (``decode_stepwise``, the decoder before batching) and once with ``decode``; with
+   ``--weights``, once per weights file, all with ``decode`` (e.g. the shipped model
+   beside an earlier or larger one).
+3. The VAE's decoding throughput (programs/s) by batch size, both decoders (with
+   ``--weights``: ``decode`` for each file).
 4. Learning: PPO's greedy score on Harvester's 16 evaluation seeds at its first and
    best curve point within ``--learn-steps`` env steps.
 5. HPRL-PPO's rollout side: meta-steps/s of its 16 composition envs on latents drawn
@@ -20,6 +23,7 @@ are slow and erratic on the 2-core machine). Run:
 
     python benchmarks/karel_baselines.py [--steps 16384] [--evaluations 300]
         [--learn-steps 60000] [--meta-steps 3200] [--parts ppo,search,decode,learn,hprl]
+        [--weights shipped,OTHER.pt]
 """
 
 from __future__ import annotations
@@ -61,15 +65,21 @@ def ppo_rate(env_id: str, n_envs: int, steps: int, mlp: bool) -> tuple[float, fl
     return model.num_timesteps / wall, model.num_timesteps / cpu
 
 
+def _weights(name: str) -> str | None:
+    """``"shipped"`` -> ``None`` (the package's weights), else the file's path."""
+    return None if name == "shipped" else name
+
+
 def search_rates(
-    env_id: str, evaluations: int, stepwise: bool = False
+    env_id: str, evaluations: int, stepwise: bool = False, weights: str = "shipped"
 ) -> tuple[float, float, float, float, float]:
     """CEM evaluations per wall and CPU second, decode share of each, decodes/eval.
 
     ``stepwise`` decodes with ``decode_stepwise`` (the plain per-token loop, the
     decoder before batching) instead of ``decode``; both write the same programs.
+    ``weights`` is a VAE weights file or ``"shipped"``.
     """
-    agent = CEM(target_return=None)
+    agent = CEM(target_return=None, weights=_weights(weights))
     vae = agent.vae
     spent = [0.0, 0.0, 0]
     decode = vae.decode_stepwise if stepwise else vae.decode
@@ -100,13 +110,13 @@ def shc_rate(env_id: str, evaluations: int) -> tuple[float, float]:
 
 
 def decode_rate(
-    batch: int, repeats: int, stepwise: bool = False
+    batch: int, repeats: int, stepwise: bool = False, weights: str = "shipped"
 ) -> tuple[float, float]:
     """Programs per wall and CPU second of greedy decoding of random latents.
 
     The tree cache is emptied before the timed decodes, so every tree is built.
     """
-    vae = load_vae()
+    vae = load_vae(_weights(weights))
     decode = vae.decode_stepwise if stepwise else vae.decode
     g = torch.Generator().manual_seed(0)
     z = [torch.randn(batch, vae.config.latent, generator=g) for _ in range(repeats)]
@@ -141,7 +151,15 @@ def main() -> None:
         default="ppo,search,decode,learn,hprl",
         help="comma-separated subset of ppo,search,decode,learn,hprl",
     )
+    parser.add_argument(
+        "--weights",
+        default=None,
+        help="comma-separated VAE weights files ('shipped' for the package's) for the "
+        "search and decode parts: one CEM / decode column each, instead of the "
+        "stepwise-vs-batched columns",
+    )
     args = parser.parse_args()
+    weights = args.weights.split(",") if args.weights else None
     parts = set(args.parts.split(","))
     unknown = parts - {"ppo", "search", "decode", "learn", "hprl"}
     if unknown:
@@ -150,9 +168,15 @@ def main() -> None:
     if "ppo" in parts:
         ppo_table(args.steps)
     if "search" in parts:
-        search_table(args.evaluations)
+        if weights:
+            search_weights_table(args.evaluations, weights)
+        else:
+            search_table(args.evaluations)
     if "decode" in parts:
-        decode_table()
+        if weights:
+            decode_weights_table(weights)
+        else:
+            decode_table()
     if "learn" in parts:
         first, best, steps = ppo_learning("Karel-Harvester-v0", args.learn_steps)
         print(
@@ -207,6 +231,47 @@ def decode_table() -> None:
         old = decode_rate(batch, repeats, stepwise=True)
         new = decode_rate(batch, repeats)
         print(f"{batch:5d} {old[0]:7.0f}/{old[1]:7.0f} {new[0]:7.0f}/{new[1]:7.0f}")
+
+
+def _names(weights: list[str]) -> str:
+    return "; ".join(f"[{i}] {w}" for i, w in enumerate(weights))
+
+
+def search_weights_table(evaluations: int, weights: list[str]) -> None:
+    """CEM with each weights file (batched decode) beside SHC, in one process."""
+    print("\nSearch evaluations (16 episodes each) per wall second / per CPU second,")
+    print("1 seed; (decode): CEM's share of wall / CPU time spent decoding;")
+    print(f"d/e: decodes per evaluation. Weights: {_names(weights)}")
+    head = "".join(
+        f" {f'CEM [{i}]':>13s} {'(decode)':>9s} {'d/e':>5s}"
+        for i in range(len(weights))
+    )
+    print(f"{'task':19s} {'SHC':>13s}{head}")
+    for task in ("Harvester", "StairClimberSparse", "CleanHouse"):
+        env_id = f"Karel-{task}-v0"
+        shc = shc_rate(env_id, evaluations)
+        row = f"{task:19s} {shc[0]:6.0f}/{shc[1]:6.0f}"
+        for w in weights:
+            r = search_rates(env_id, evaluations, weights=w)
+            row += (
+                f" {r[0]:6.0f}/{r[1]:6.0f} {100 * r[2]:3.0f}/{100 * r[3]:3.0f}%"
+                f" {r[4]:5.1f}"
+            )
+        print(row)
+
+
+def decode_weights_table(weights: list[str]) -> None:
+    """Batched decoding throughput of each weights file by batch size."""
+    print("\nVAE greedy constrained decoding (batched), programs per wall / CPU second")
+    print(f"Weights: {_names(weights)}")
+    head = "".join(f" {f'[{i}]':>15s}" for i in range(len(weights)))
+    print(f"{'batch':>5s}{head}")
+    for batch, repeats in ((1, 64), (32, 8), (256, 2)):
+        row = f"{batch:5d}"
+        for w in weights:
+            r = decode_rate(batch, repeats, weights=w)
+            row += f" {r[0]:7.0f}/{r[1]:7.0f}"
+        print(row)
 
 
 def hprl_rate(task: str, meta_steps: int, batched: bool) -> tuple[float, float]:

@@ -25,7 +25,9 @@ def add_train_embedding_parser(sub: Any) -> None:
     p.add_argument("--epochs", type=int, default=100, help="most passes over the data")
     p.add_argument("--programs", type=int, default=50_000, help="distinct programs")
     p.add_argument("--latent", type=int, default=256, help="latent size")
-    p.add_argument("--hidden", type=int, default=256, help="GRU hidden size")
+    p.add_argument(
+        "--hidden", type=int, default=128, help="GRU hidden size (LEAPS 256)"
+    )
     p.add_argument("--batch-size", type=int, default=256, help="programs per step")
     p.add_argument("--beta", type=float, default=0.1, help="KL weight")
     p.add_argument("--threads", type=int, default=1, help="torch threads")

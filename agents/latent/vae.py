@@ -3,9 +3,10 @@
 Paper: Trivedi et al., "Learning to Synthesize Programs as Interpretable and
 Generalizable Policies" (LEAPS), NeurIPS 2021. As there: a recurrent encoder reads the
 program's tokens into a Gaussian posterior over a latent vector (256 by default), and a
-recurrent decoder, fed the latent at every step, writes the program back. Here every
-decoder step is masked by :class:`~innatecoder.agents.latent.codec.ProgramCodec`, so any
-latent vector decodes to a valid program within the search limits.
+recurrent decoder, fed the latent at every step, writes the program back (GRUs of 128
+here, LEAPS' are 256). Here every decoder step is masked by
+:class:`~innatecoder.agents.latent.codec.ProgramCodec`, so any latent vector decodes to
+a valid program within the search limits.
 """
 
 from __future__ import annotations
@@ -39,7 +40,9 @@ class VAEConfig:
 
     Args:
         latent: Size of the latent vector (LEAPS 256).
-        hidden: GRU hidden size (LEAPS 256).
+        hidden: GRU hidden size (LEAPS 256; 128 here, the shipped model's: it decodes
+            about twice as fast and reconstructs more held-out programs after the same
+            hour of training).
         embed: Token embedding size.
         max_depth: Depth cap of decoded programs (reference 4).
         max_sequence: Sequence cap of decoded programs (reference 6).
@@ -48,7 +51,7 @@ class VAEConfig:
     """
 
     latent: int = 256
-    hidden: int = 256
+    hidden: int = 128
     embed: int = 32
     max_depth: int = MAX_DEPTH
     max_sequence: int = MAX_SEQUENCE

@@ -24,9 +24,9 @@ from innatecoder.agents.latent.vae import (  # noqa: E402
 from innatecoder.dsl.karel import parse  # noqa: E402
 
 #: The shipped weights must reconstruct at least this share of their held-out
-#: programs exactly (greedy decode of the posterior mean). Measured: 0.644 on the 500
-#: shipped in held_out.txt, 0.626 on all 5,000 held out (vae.json).
-ROUND_TRIP_THRESHOLD = 0.6
+#: programs exactly (greedy decode of the posterior mean). Measured: 0.694 on the 500
+#: shipped in held_out.txt, 0.706 on all 5,000 held out (vae.json).
+ROUND_TRIP_THRESHOLD = 0.65
 
 WEIGHTS = default_weights_path()
 
@@ -38,7 +38,7 @@ def vae():
 
 
 def test_shipped_weights_round_trip_held_out_programs(vae):
-    """Held-out programs decode back exactly from their mean (over 60% of them)."""
+    """Held-out programs decode back exactly from their mean (over 65% of them)."""
     lines = (WEIGHTS.parent / "held_out.txt").read_text().splitlines()
     programs = [parse(t) for t in lines]
     accuracy = reconstruction_accuracy(vae, programs)
