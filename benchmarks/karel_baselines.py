@@ -72,8 +72,8 @@ def _weights(name: str) -> str | None:
 
 def search_rates(
     env_id: str, evaluations: int, stepwise: bool = False, weights: str = "shipped"
-) -> tuple[float, float, float, float, float]:
-    """CEM evaluations per wall and CPU second, decode share of each, decodes/eval.
+) -> tuple[float, float, float, float, float, float]:
+    """CEM evals per wall/CPU second, decode share of each, decodes/eval, us/decode.
 
     ``stepwise`` decodes with ``decode_stepwise`` (the plain per-token loop, the
     decoder before batching) instead of ``decode``; both write the same programs.
@@ -98,7 +98,8 @@ def search_rates(
     cem = agent.learn(env_id, budget=evaluations, seed=0)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     n = cem.final.evaluations
-    return n / wall, n / cpu, spent[0] / wall, spent[1] / cpu, spent[2] / n
+    per_vector = 1e6 * spent[1] / max(1, spent[2])
+    return n / wall, n / cpu, spent[0] / wall, spent[1] / cpu, spent[2] / n, per_vector
 
 
 def shc_rate(env_id: str, evaluations: int) -> tuple[float, float]:
@@ -241,9 +242,10 @@ def search_weights_table(evaluations: int, weights: list[str]) -> None:
     """CEM with each weights file (batched decode) beside SHC, in one process."""
     print("\nSearch evaluations (16 episodes each) per wall second / per CPU second,")
     print("1 seed; (decode): CEM's share of wall / CPU time spent decoding;")
-    print(f"d/e: decodes per evaluation. Weights: {_names(weights)}")
+    print("d/e: decodes per evaluation; us/v: CPU microseconds per decoded vector.")
+    print(f"Weights: {_names(weights)}")
     head = "".join(
-        f" {f'CEM [{i}]':>13s} {'(decode)':>9s} {'d/e':>5s}"
+        f" {f'CEM [{i}]':>13s} {'(decode)':>9s} {'d/e':>5s} {'us/v':>5s}"
         for i in range(len(weights))
     )
     print(f"{'task':19s} {'SHC':>13s}{head}")
@@ -255,7 +257,7 @@ def search_weights_table(evaluations: int, weights: list[str]) -> None:
             r = search_rates(env_id, evaluations, weights=w)
             row += (
                 f" {r[0]:6.0f}/{r[1]:6.0f} {100 * r[2]:3.0f}/{100 * r[3]:3.0f}%"
-                f" {r[4]:5.1f}"
+                f" {r[4]:5.1f} {r[5]:5.0f}"
             )
         print(row)
 

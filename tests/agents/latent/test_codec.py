@@ -44,6 +44,26 @@ def test_decode_rejects_incomplete_token_sequences():
         CODEC.decode(tokens[:-1])
 
 
+def test_decode_rejects_bad_and_overlong_token_sequences():
+    """Tokens past a whole program, an empty list and unknown ids are errors."""
+    tokens = CODEC.encode(parse("run { move }"))
+    with pytest.raises(ValueError, match="runs past the program"):
+        CODEC.decode(tokens + tokens)
+    with pytest.raises(ValueError, match="ends mid-program"):
+        CODEC.decode([])
+    with pytest.raises(ValueError, match="not a production id"):
+        CODEC.decode([*tokens[:-1], CODEC.vocab_size])
+
+
+def test_unchecked_decode_builds_the_checked_tree():
+    """The decoder's fast path (no slot checks) builds the same trees."""
+    rng = random.Random(3)
+    for _ in range(200):
+        p = sample_program(rng, max_tokens=45)
+        tokens = CODEC.encode(p)
+        assert CODEC.decode(tokens, check=False) == CODEC.decode(tokens) == p
+
+
 @settings(max_examples=150, deadline=None)
 @given(st.integers(0, 2**32), st.floats(0.0, 1.0))
 def test_any_masked_choice_sequence_is_a_valid_program(seed, bias):
