@@ -61,8 +61,9 @@ class GridnetPPO:
     seconds. Every ``eval_interval`` steps a curve point reports the mean return and
     the win rate of the training games finished since the last point (``nan`` when
     none finished); with ``checkpoint_dir`` the model, the policy (``policy.pt``), the
-    counters and ``curve.csv`` are written there at each point, and ``learn`` called
-    again with the same folder and settings continues the run (RNG streams restart, so
+    counters, the seconds spent and ``curve.csv`` are written there at each point, and
+    ``learn`` called again with the same folder and settings continues the run, its
+    clock (curve and budget in seconds) from the seconds saved (RNG streams restart, so
     a resumed run is not bit-identical to an unbroken one).
 
     Args:
@@ -273,6 +274,7 @@ class GridnetPPO:
         model = self.build_model(map_name, seed)
         key = self._run_key(map_name, seed)
         d = self.checkpoint_dir
+        seconds = 0.0
         if d is not None and (d / "state.json").is_file():
             state = json.loads((d / "state.json").read_text())
             if state.get("key") != key:
@@ -286,11 +288,19 @@ class GridnetPPO:
 
             model.set_logger(Logger(folder=None, output_formats=[]))
             monitor.evaluations, monitor.episodes, monitor.steps = state["counters"]
-        final = self._train(model, monitor, key)
+            seconds = self._resumed_seconds(state)
+        final = self._train(model, monitor, key, seconds)
         policy = GridnetPolicy(_copy_net(model.policy.net), seed=int(seed), final=final)
         return policy
 
-    def _train(self, model: Any, monitor: RunMonitor, key: dict[str, Any]) -> Any:
+    def _resumed_seconds(self, state: dict[str, Any]) -> float:
+        """The seconds a checkpoint's run had spent (0 where its state has none)."""
+        return float(state.get("seconds", 0.0))
+
+    def _train(
+        self, model: Any, monitor: RunMonitor, key: dict[str, Any], seconds: float
+    ) -> Any:
+        """Train until the budget is spent, the clock starting at ``seconds``."""
         from stable_baselines3.common.callbacks import BaseCallback as SB3Callback
 
         agent = self
@@ -327,7 +337,7 @@ class GridnetPPO:
                 self.outcomes = deque()
 
         hook = _Hook()
-        monitor.start()
+        monitor.start(seconds)
         if not monitor.exhausted():
             model.learn(
                 total_timesteps=10**12, callback=hook, reset_num_timesteps=False
@@ -364,6 +374,7 @@ class GridnetPPO:
         state = {
             "key": key,
             "counters": [monitor.evaluations, monitor.episodes, monitor.steps],
+            "seconds": monitor.seconds,
             "num_timesteps": int(model.num_timesteps),
         }
         _write_atomic(d / "state.json", json.dumps(state) + "\n")

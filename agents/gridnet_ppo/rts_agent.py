@@ -18,7 +18,11 @@ point. This adapter gives PPO the same shape:
 * **Resume.** The harness gives the agent ``seed_<s>.checkpoint/`` beside the CSV;
   GridnetPPO checkpoints there at each of its curve points and the snapshots are
   listed in ``snapshots.json``, so an interrupted run, rerun, keeps its rows up to the
-  last snapshot (:meth:`GridnetPPORTS.checkpointed_evaluations`) and trains on.
+  last snapshot (:meth:`GridnetPPORTS.checkpointed_evaluations`) and trains on. The
+  clock (rows' ``seconds``, a budget in seconds) is GridnetPPO's, which goes on from
+  the seconds in its ``state.json``; a checkpoint written before that file held them
+  goes on from the ``clock`` of the last snapshot row (the seconds of the last point
+  it had reported) instead.
 
 A snapshot is the ``policy.pt`` that GridnetPPO wrote, labelled with the counters of
 the ``state.json`` beside it (both are written at each of its points).
@@ -45,7 +49,8 @@ from .vec_env import SELF_PLAY
 __all__ = ["GridnetPPORTS"]
 
 _SNAPSHOTS = "snapshots.json"
-#: What a resume reads of each snapshot row.
+#: What a resume reads of each snapshot row (``clock``: only for a ``state.json``
+#: without seconds, see the module's docstring).
 _ROW_KEYS = ("evaluations", "episodes", "steps", "seconds", "clock", "file")
 
 
@@ -116,6 +121,13 @@ class GridnetPPORTS(GridnetPPO):
             return b, Budget(b.amount * self.seats_per_game, "episodes")
         return b, b
 
+    def _resumed_seconds(self, state: dict[str, Any]) -> float:
+        """The checkpoint's seconds; for an old one without them, the rows' clock."""
+        if "seconds" in state or self.checkpoint_dir is None:
+            return super()._resumed_seconds(state)
+        rows = _read_snapshots(Path(self.checkpoint_dir))
+        return float(rows[-1]["clock"]) if rows else 0.0
+
     def learn(  # type: ignore[override]
         self,
         map_name: str,
@@ -180,15 +192,12 @@ class _Snapshots(BaseCallback):
             None if agent.checkpoint_dir is None else Path(agent.checkpoint_dir)
         )
         self.rows: list[dict[str, Any]] = []
-        self.offset = 0.0  # seconds spent before a resume
         self.returns: dict[int, float] = {}  # GridnetPPO point -> its mean return
         self.clock: dict[int, float] = {}  # GridnetPPO point -> its seconds
         self.final: LearningCurvePoint | None = None
         self.last_point: LearningCurvePoint | None = None
         if self.folder is not None:
             self.rows = _read_snapshots(self.folder) or []
-            if self.rows:
-                self.offset = float(self.rows[-1]["clock"])
 
     def _games(self, episodes: int) -> int:
         return int(episodes) // self.agent.seats_per_game
@@ -279,21 +288,17 @@ class _Snapshots(BaseCallback):
         self.outer.on_start(self.info)
 
     def _on_evaluation(self, point: LearningCurvePoint) -> bool:
-        seconds = self.offset + point.seconds
+        seconds = point.seconds  # GridnetPPO's clock, resumed with its checkpoint
         self.returns[point.evaluations] = point.last_return
         self.clock[point.evaluations] = seconds
         if self.folder is None:  # no checkpoints: the rows name no policy file
             p = self._point(point.evaluations, point.episodes, point.steps, seconds, "")
             self.last_point = p
             return self.outer.on_evaluation(p)
-        go_on = self._snapshot(seconds, final=False)
-        if self.rows and self.rows[-1]["clock"] != seconds:
-            self.rows[-1]["clock"] = seconds  # the clock goes on from here on resume
-            self._save()  # (a row the snapshot just wrote holds it already)
-        return go_on
+        return self._snapshot(seconds, final=False)
 
     def _on_end(self, point: LearningCurvePoint) -> None:
-        seconds = self.offset + point.seconds
+        seconds = point.seconds
         self.clock.setdefault(point.evaluations, seconds)
         if self.folder is not None:
             self._snapshot(seconds, final=True)

@@ -102,6 +102,49 @@ def test_checkpoints_resume_the_same_run(tmp_path):
         other.learn(MAP, 1024, seed=3)
 
 
+def test_a_resumed_run_goes_on_from_its_saved_seconds(tmp_path):
+    """The clock continues from state.json's seconds: the curve's, the budget's."""
+    _small(checkpoint_dir=tmp_path, max_cycles=100).learn(MAP, 128, seed=3)
+    path = tmp_path / "state.json"
+    state = json.loads(path.read_text())
+    saved = state["seconds"]
+    assert saved > 0
+    seconds = []
+    _small(checkpoint_dir=tmp_path, max_cycles=100).learn(
+        MAP, 256, seed=3, callback=lambda p: seconds.append(p.seconds) or True
+    )
+    assert len(seconds) == 1 and seconds[0] >= saved
+    assert json.loads(path.read_text())["seconds"] >= seconds[0]
+    rows = (tmp_path / "curve.csv").read_text().splitlines()[1:]
+    curve = [float(r.split(",")[2]) for r in rows]
+    assert len(curve) == 2 and curve[1] >= saved > 0
+    # A run that had spent 100 s has no time left of 60: it trains no further (and a
+    # callback that stops at the first point would see one if it did).
+    state = json.loads(path.read_text())
+    path.write_text(json.dumps({**state, "seconds": 100.0}))
+    points = []
+    policy = _small(checkpoint_dir=tmp_path, max_cycles=100).learn(
+        MAP, "60 seconds", seed=3, callback=lambda p: points.append(p) or False
+    )
+    assert points == []
+    assert policy.final.steps == 256 and policy.final.seconds >= 100.0
+
+
+def test_a_checkpoint_without_seconds_still_resumes(tmp_path):
+    """A state.json written before the seconds were saved resumes, its clock from 0."""
+    _small(checkpoint_dir=tmp_path, max_cycles=100).learn(MAP, 128, seed=3)
+    path = tmp_path / "state.json"
+    state = json.loads(path.read_text())
+    state.pop("seconds", None)
+    path.write_text(json.dumps(state))
+    steps = []
+    policy = _small(checkpoint_dir=tmp_path, max_cycles=100).learn(
+        MAP, 256, seed=3, callback=lambda p: steps.append(p.steps) or True
+    )
+    assert steps == [256] and policy.final.steps == 256
+    assert json.loads(path.read_text())["seconds"] > 0
+
+
 def test_policy_acts_on_env_observations_and_plays_as_a_bot(tmp_path):
     """The policy reads the env's dict; saved and loaded, it plays a whole game."""
     torch.manual_seed(0)

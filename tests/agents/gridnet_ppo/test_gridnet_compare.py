@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 
 import pytest
 
@@ -182,6 +183,64 @@ def test_an_interrupted_ppo_run_resumes_its_checkpoint_and_rows(tmp_path, monkey
     assert rows[-1]["episodes"] == summary.episodes >= 6
     assert [r["evaluations"] for r in rows] == sorted(r["evaluations"] for r in rows)
     assert [r["seconds"] for r in rows] == sorted(r["seconds"] for r in rows)
+
+
+@pytest.mark.parametrize("saved", ["state", "old state"])
+def test_a_resumed_ppo_run_counts_its_seconds_once(tmp_path, monkeypatch, saved):
+    """After a cut the rows' seconds go on from the time spent: not from 0, not twice.
+
+    The cut run is made to have spent 1,000 s more: in state.json's seconds and the
+    snapshot rows' clock, or for a checkpoint written before state.json held seconds
+    ("old state"), in the rows' clock alone. Every row of the rerun then lies between
+    the clock it resumed from and that clock plus the rerun's own wall time; an
+    earlier-seconds offset added twice would put them 1,000 s above.
+    """
+    spec = RunSpec(
+        task=MAP,
+        env_id=MAP,
+        agent=AgentSpec("innatecoder.agents.gridnet_ppo.rts_agent:GridnetPPORTS", TINY),
+        seed=0,
+        budget=Budget(6, "games"),
+        out_dir=str(tmp_path),
+        domain="microrts",
+    )
+    snap = _Snapshots._snapshot
+
+    def snap_then_die(self, seconds, final):
+        rows = len(self.rows)
+        go_on = snap(self, seconds, final)
+        if len(self.rows) > rows:
+            raise Cut
+        return go_on
+
+    monkeypatch.setattr(_Snapshots, "_snapshot", snap_then_die)
+    with pytest.raises(Cut):
+        execute_run(spec)
+    monkeypatch.setattr(_Snapshots, "_snapshot", snap)
+    folder = spec.folder / "seed_0.checkpoint"
+    listed = json.loads((folder / "snapshots.json").read_text())
+    for row in listed["snapshots"]:
+        row["seconds"] += 1000.0
+        row["clock"] += 1000.0
+    (folder / "snapshots.json").write_text(json.dumps(listed))
+    state = json.loads((folder / "state.json").read_text())
+    if saved == "state":
+        state["seconds"] += 1000.0
+        start = state["seconds"]
+    else:
+        del state["seconds"]
+        start = listed["snapshots"][-1]["clock"]
+    (folder / "state.json").write_text(json.dumps(state))
+    t0 = time.perf_counter()
+    execute_run(spec)
+    wall = time.perf_counter() - t0
+    rows = read_curve_csv(spec.csv_path)
+    assert len(rows) >= 2
+    assert rows[0]["seconds"] < 1000.0  # the row kept from before the cut
+    for row in rows[1:]:
+        assert start <= row["seconds"] <= start + wall, (start, wall, row["seconds"])
+    resumed = json.loads((folder / "state.json").read_text())["seconds"]
+    assert start <= resumed <= start + wall  # a further resume goes on from here
 
 
 def _snapshot_file(folder, weights: bytes) -> str:
