@@ -139,8 +139,8 @@ def test_compare_plays_ppo_final_policy_in_both_experiments(compare_out, monkeyp
     assert seats == []  # a rerun reads every game back
 
 
-def test_an_interrupted_ppo_run_resumes_its_checkpoint_and_rows(tmp_path, monkeypatch):
-    """Cut after the first snapshot row: the rerun keeps it and trains on, not over."""
+def _cut_after_first_snapshot(tmp_path, monkeypatch) -> RunSpec:
+    """A 6-game PPO run cut right after its first snapshot row (snapshots restored)."""
     spec = RunSpec(
         task=MAP,
         env_id=MAP,
@@ -162,9 +162,15 @@ def test_an_interrupted_ppo_run_resumes_its_checkpoint_and_rows(tmp_path, monkey
     monkeypatch.setattr(_Snapshots, "_snapshot", snap_then_die)
     with pytest.raises(Cut):
         execute_run(spec)
+    monkeypatch.setattr(_Snapshots, "_snapshot", snap)
+    return spec
+
+
+def test_an_interrupted_ppo_run_resumes_its_checkpoint_and_rows(tmp_path, monkeypatch):
+    """Cut after the first snapshot row: the rerun keeps it and trains on, not over."""
+    spec = _cut_after_first_snapshot(tmp_path, monkeypatch)
     before = spec.part_path.read_text().splitlines()
     assert len(before) == 2  # the header and the first row
-    monkeypatch.setattr(_Snapshots, "_snapshot", snap)
     from stable_baselines3 import PPO as SB3PPO
 
     started = []
@@ -195,28 +201,7 @@ def test_a_resumed_ppo_run_counts_its_seconds_once(tmp_path, monkeypatch, saved)
     the clock it resumed from and that clock plus the rerun's own wall time; an
     earlier-seconds offset added twice would put them 1,000 s above.
     """
-    spec = RunSpec(
-        task=MAP,
-        env_id=MAP,
-        agent=AgentSpec("innatecoder.agents.gridnet_ppo.rts_agent:GridnetPPORTS", TINY),
-        seed=0,
-        budget=Budget(6, "games"),
-        out_dir=str(tmp_path),
-        domain="microrts",
-    )
-    snap = _Snapshots._snapshot
-
-    def snap_then_die(self, seconds, final):
-        rows = len(self.rows)
-        go_on = snap(self, seconds, final)
-        if len(self.rows) > rows:
-            raise Cut
-        return go_on
-
-    monkeypatch.setattr(_Snapshots, "_snapshot", snap_then_die)
-    with pytest.raises(Cut):
-        execute_run(spec)
-    monkeypatch.setattr(_Snapshots, "_snapshot", snap)
+    spec = _cut_after_first_snapshot(tmp_path, monkeypatch)
     folder = spec.folder / "seed_0.checkpoint"
     listed = json.loads((folder / "snapshots.json").read_text())
     for row in listed["snapshots"]:
