@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import Any
 
 import numpy as np
 import torch
@@ -160,7 +161,6 @@ def main() -> None:
         "stepwise-vs-batched columns",
     )
     args = parser.parse_args()
-    weights = args.weights.split(",") if args.weights else None
     parts = set(args.parts.split(","))
     unknown = parts - {"ppo", "search", "decode", "learn", "hprl"}
     if unknown:
@@ -168,16 +168,11 @@ def main() -> None:
     torch.set_num_threads(1)
     if "ppo" in parts:
         ppo_table(args.steps)
+    columns = weights_columns(args.weights.split(",")) if args.weights else DECODERS
     if "search" in parts:
-        if weights:
-            search_weights_table(args.evaluations, weights)
-        else:
-            search_table(args.evaluations)
+        search_table(args.evaluations, columns)
     if "decode" in parts:
-        if weights:
-            decode_weights_table(weights)
-        else:
-            decode_table()
+        decode_table(columns)
     if "learn" in parts:
         first, best, steps = ppo_learning("Karel-Harvester-v0", args.learn_steps)
         print(
@@ -203,58 +198,42 @@ def ppo_table(steps: int) -> None:
             )
 
 
-def search_table(evaluations: int) -> None:
-    """CEM with either decoder beside SHC."""
-    print("\nSearch evaluations (16 episodes each) per wall second / per CPU second,")
-    print("1 seed; (decode): CEM's share of wall / CPU time spent decoding")
-    print(
-        f"{'task':19s} {'SHC':>13s} {'CEM stepwise':>13s} {'(decode)':>9s} "
-        f"{'CEM batched':>13s} {'(decode)':>9s} {'decodes/eval':>12s}"
-    )
-    for task in ("Harvester", "StairClimberSparse", "CleanHouse"):
-        env_id = f"Karel-{task}-v0"
-        shc = shc_rate(env_id, evaluations)
-        old = search_rates(env_id, evaluations, stepwise=True)
-        new = search_rates(env_id, evaluations)
-        print(
-            f"{task:19s} {shc[0]:6.0f}/{shc[1]:6.0f} {old[0]:6.0f}/{old[1]:6.0f} "
-            f"{100 * old[2]:3.0f}/{100 * old[3]:3.0f}% "
-            f"{new[0]:6.0f}/{new[1]:6.0f} {100 * new[2]:3.0f}/{100 * new[3]:3.0f}% "
-            f"{new[4]:12.1f}"
-        )
+#: A column of the search and decode tables: its label and the decoder it times
+#: (``search_rates``/``decode_rate`` keyword arguments).
+Column = tuple[str, dict[str, Any]]
+
+#: Without ``--weights``: the decoder before batching beside ``decode``.
+DECODERS: list[Column] = [("stepwise", {"stepwise": True}), ("batched", {})]
 
 
-def decode_table() -> None:
-    """Decoding throughput of both decoders by batch size."""
-    print("\nVAE greedy constrained decoding, programs per wall / CPU second")
-    print(f"{'batch':>5s} {'stepwise':>15s} {'batched':>15s}")
-    for batch, repeats in ((1, 64), (32, 8), (256, 2)):
-        old = decode_rate(batch, repeats, stepwise=True)
-        new = decode_rate(batch, repeats)
-        print(f"{batch:5d} {old[0]:7.0f}/{old[1]:7.0f} {new[0]:7.0f}/{new[1]:7.0f}")
+def weights_columns(weights: list[str]) -> list[Column]:
+    """One ``decode`` column per weights file, labelled ``[i]``."""
+    return [(f"[{i}]", {"weights": w}) for i, w in enumerate(weights)]
 
 
-def _names(weights: list[str]) -> str:
-    return "; ".join(f"[{i}] {w}" for i, w in enumerate(weights))
+def _legend(columns: list[Column]) -> None:
+    named = [f"{label} {kw['weights']}" for label, kw in columns if "weights" in kw]
+    if named:
+        print("Weights: " + "; ".join(named))
 
 
-def search_weights_table(evaluations: int, weights: list[str]) -> None:
-    """CEM with each weights file (batched decode) beside SHC, in one process."""
+def search_table(evaluations: int, columns: list[Column]) -> None:
+    """CEM with each column's decoder beside SHC, in one process."""
     print("\nSearch evaluations (16 episodes each) per wall second / per CPU second,")
     print("1 seed; (decode): CEM's share of wall / CPU time spent decoding;")
     print("d/e: decodes per evaluation; us/v: CPU microseconds per decoded vector.")
-    print(f"Weights: {_names(weights)}")
+    _legend(columns)
     head = "".join(
-        f" {f'CEM [{i}]':>13s} {'(decode)':>9s} {'d/e':>5s} {'us/v':>5s}"
-        for i in range(len(weights))
+        f" {'CEM ' + label:>13s} {'(decode)':>9s} {'d/e':>5s} {'us/v':>5s}"
+        for label, _ in columns
     )
     print(f"{'task':19s} {'SHC':>13s}{head}")
     for task in ("Harvester", "StairClimberSparse", "CleanHouse"):
         env_id = f"Karel-{task}-v0"
         shc = shc_rate(env_id, evaluations)
         row = f"{task:19s} {shc[0]:6.0f}/{shc[1]:6.0f}"
-        for w in weights:
-            r = search_rates(env_id, evaluations, weights=w)
+        for _, kwargs in columns:
+            r = search_rates(env_id, evaluations, **kwargs)
             row += (
                 f" {r[0]:6.0f}/{r[1]:6.0f} {100 * r[2]:3.0f}/{100 * r[3]:3.0f}%"
                 f" {r[4]:5.1f} {r[5]:5.0f}"
@@ -262,16 +241,16 @@ def search_weights_table(evaluations: int, weights: list[str]) -> None:
         print(row)
 
 
-def decode_weights_table(weights: list[str]) -> None:
-    """Batched decoding throughput of each weights file by batch size."""
-    print("\nVAE greedy constrained decoding (batched), programs per wall / CPU second")
-    print(f"Weights: {_names(weights)}")
-    head = "".join(f" {f'[{i}]':>15s}" for i in range(len(weights)))
+def decode_table(columns: list[Column]) -> None:
+    """Decoding throughput of each column's decoder by batch size."""
+    print("\nVAE greedy constrained decoding, programs per wall / CPU second")
+    _legend(columns)
+    head = "".join(f" {label:>15s}" for label, _ in columns)
     print(f"{'batch':>5s}{head}")
     for batch, repeats in ((1, 64), (32, 8), (256, 2)):
         row = f"{batch:5d}"
-        for w in weights:
-            r = decode_rate(batch, repeats, weights=w)
+        for _, kwargs in columns:
+            r = decode_rate(batch, repeats, **kwargs)
             row += f" {r[0]:7.0f}/{r[1]:7.0f}"
         print(row)
 
