@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import argparse
 import time
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch
@@ -71,10 +71,33 @@ def _weights(name: str) -> str | None:
     return None if name == "shipped" else name
 
 
+class SearchRates(NamedTuple):
+    """One CEM run's speed figures (CPU figures are of this process)."""
+
+    wall_rate: float  # evaluations per wall second
+    cpu_rate: float  # evaluations per CPU second
+    wall_share: float  # share of wall time spent decoding
+    cpu_share: float  # share of CPU time spent decoding
+    decodes_per_eval: float  # decoded vectors per (new-program) evaluation
+    us_per_decode: float  # CPU microseconds per decoded vector
+    us_per_eval: float  # CPU microseconds per evaluation, decoding left out
+
+    @property
+    def share_one_to_one(self) -> float:
+        """Decoding's CPU share if each decoded vector cost one evaluation.
+
+        The reference evaluates every decoded vector; this suite's CEM evaluates a
+        program text once and a repeat costs a decode only, so a collapsed population
+        decodes many vectors per evaluation. This share sets one decode beside one
+        evaluation: what decoding costs against the work it feeds.
+        """
+        return self.us_per_decode / (self.us_per_decode + self.us_per_eval)
+
+
 def search_rates(
     env_id: str, evaluations: int, stepwise: bool = False, weights: str = "shipped"
-) -> tuple[float, float, float, float, float, float]:
-    """CEM evals per wall/CPU second, decode share of each, decodes/eval, us/decode.
+) -> SearchRates:
+    """Speed of one CEM run (seed 0) with the given decoder.
 
     ``stepwise`` decodes with ``decode_stepwise`` (the plain per-token loop, the
     decoder before batching) instead of ``decode``; both write the same programs.
@@ -99,8 +122,15 @@ def search_rates(
     cem = agent.learn(env_id, budget=evaluations, seed=0)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     n = cem.final.evaluations
-    per_vector = 1e6 * spent[1] / max(1, spent[2])
-    return n / wall, n / cpu, spent[0] / wall, spent[1] / cpu, spent[2] / n, per_vector
+    return SearchRates(
+        wall_rate=n / wall,
+        cpu_rate=n / cpu,
+        wall_share=spent[0] / wall,
+        cpu_share=spent[1] / cpu,
+        decodes_per_eval=spent[2] / n,
+        us_per_decode=1e6 * spent[1] / max(1, spent[2]),
+        us_per_eval=1e6 * (cpu - spent[1]) / n,
+    )
 
 
 def shc_rate(env_id: str, evaluations: int) -> tuple[float, float]:
@@ -221,10 +251,13 @@ def search_table(evaluations: int, columns: list[Column]) -> None:
     """CEM with each column's decoder beside SHC, in one process."""
     print("\nSearch evaluations (16 episodes each) per wall second / per CPU second,")
     print("1 seed; (decode): CEM's share of wall / CPU time spent decoding;")
-    print("d/e: decodes per evaluation; us/v: CPU microseconds per decoded vector.")
+    print("d/e: decodes per evaluation; us/v: CPU microseconds per decoded vector;")
+    print("us/e: CPU microseconds per evaluation, decoding left out; 1:1: decoding's")
+    print("share if each decoded vector cost one evaluation (as in the reference).")
     _legend(columns)
     head = "".join(
         f" {'CEM ' + label:>13s} {'(decode)':>9s} {'d/e':>5s} {'us/v':>5s}"
+        f" {'us/e':>5s} {'1:1':>4s}"
         for label, _ in columns
     )
     print(f"{'task':19s} {'SHC':>13s}{head}")
@@ -235,8 +268,10 @@ def search_table(evaluations: int, columns: list[Column]) -> None:
         for _, kwargs in columns:
             r = search_rates(env_id, evaluations, **kwargs)
             row += (
-                f" {r[0]:6.0f}/{r[1]:6.0f} {100 * r[2]:3.0f}/{100 * r[3]:3.0f}%"
-                f" {r[4]:5.1f} {r[5]:5.0f}"
+                f" {r.wall_rate:6.0f}/{r.cpu_rate:6.0f}"
+                f" {100 * r.wall_share:3.0f}/{100 * r.cpu_share:3.0f}%"
+                f" {r.decodes_per_eval:5.1f} {r.us_per_decode:5.0f}"
+                f" {r.us_per_eval:5.0f} {100 * r.share_one_to_one:3.0f}%"
             )
         print(row)
 
